@@ -1,0 +1,133 @@
+#include "core/analysis/effects.h"
+
+#include <set>
+#include <sstream>
+
+namespace lancer {
+
+namespace {
+
+std::string quotedList(const std::set<std::string>& names, size_t limit = 4) {
+  std::string out;
+  size_t i = 0;
+  for (const std::string& n : names) {
+    if (i == limit) {
+      out += ", and " + std::to_string(names.size() - limit) + " more";
+      break;
+    }
+    out += (i ? ", '" : "'") + n + "'";
+    ++i;
+  }
+  return out;
+}
+
+std::string lightLabel(const Light& light, size_t index) {
+  std::string label = "lights[" + std::to_string(index) + "] (" + light.type;
+  if (!light.name.empty()) label += " '" + light.name + "'";
+  return label + ")";
+}
+
+}  // namespace
+
+Effects analyseEffects(const Scene& scene) {
+  Effects e;
+  bool secondary = scene.integratorSettings.maxDepth >= 2;
+  std::string depthNote = "max_depth " + std::to_string(scene.integratorSettings.maxDepth) +
+                          " leaves no segment after the camera ray";
+
+  // The materials that objects actually use: a material nobody uses calls for nothing.
+  std::set<const Material*> used;
+  size_t castingShadows = 0;
+  std::set<std::string> reflective, transmissive, transparent, textured, emissive, gouraud, gouraudFallback;
+  for (const SceneObject& o : scene.objects) {
+    used.insert(o.material);
+    if (o.castsShadows) ++castingShadows;
+    if (o.shading == ShadingMode::Gouraud) (o.shape->triangleMesh() ? gouraud : gouraudFallback).insert(o.name);
+  }
+  for (const Material* m : used) {
+    std::string label = m->name.empty() ? "(unnamed)" : m->name;
+    if (!m->kr.isZero()) reflective.insert(label);
+    if (!m->kt.isZero()) transmissive.insert(label);
+    if (m->transparency.enabled()) transparent.insert(label);
+    if (m->usesTextures()) textured.insert(label);
+    if (!isBlack(m->emission)) emissive.insert(label);
+  }
+
+  bool anyDirect = false, anyShadow = false;
+  size_t areaLights = 0;
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    const Light& light = *scene.lights[i];
+    bool runs = false;
+    std::string why;
+    if (light.isAmbient()) {
+      why = "an ambient light is unshadowed by definition";
+      e.ambient = true;
+    } else if (!secondary) {
+      why = depthNote + " (no direct lighting)";
+    } else if (!light.shadows) {
+      why = "the light has shadows: false";
+    } else if (castingShadows == 0) {
+      why = "no object casts shadows";
+    } else {
+      runs = true;
+      why = "shadows: true and " + std::to_string(castingShadows) + " object(s) cast shadows";
+      if (light.isArea()) why += "; " + std::to_string(light.sampleCount()) + " sample(s) per shading point";
+    }
+    if (!light.isAmbient() && secondary) anyDirect = true;
+    if (light.isArea()) ++areaLights;
+    e.shadowRays.push_back(runs);
+    anyShadow = anyShadow || runs;
+    e.list.push_back({"shadow_rays " + lightLabel(light, i), runs, why});
+  }
+
+  e.list.push_back({"direct_lighting", anyDirect,
+                    anyDirect ? "the scene has lights other than ambient"
+                              : (secondary ? "the scene has no lights other than ambient" : depthNote)});
+  e.areaLights = areaLights > 0 && anyDirect;
+  e.list.push_back({"area_light_sampling", e.areaLights,
+                    areaLights ? std::to_string(areaLights) + " area light(s): soft shadows and penumbrae"
+                               : "no area lights"});
+  e.list.push_back({"ambient", e.ambient, e.ambient ? "an ambient light is present" : "no ambient light"});
+
+  e.refraction = secondary && !transmissive.empty();
+  e.list.push_back({"refraction", e.refraction,
+                    transmissive.empty() ? "no material in use has kt > 0"
+                                         : (secondary ? "kt > 0 in " + quotedList(transmissive) : depthNote)});
+  // Total internal reflection sends the kt weight to the mirror ray: transmissive
+  // materials call for reflection rays as well.
+  e.reflection = secondary && (!reflective.empty() || !transmissive.empty());
+  std::string reflectWhy;
+  if (!reflective.empty()) reflectWhy = "kr > 0 in " + quotedList(reflective);
+  if (!transmissive.empty())
+    reflectWhy += std::string(reflectWhy.empty() ? "" : "; ") + "total internal reflection in " + quotedList(transmissive);
+  if (reflectWhy.empty()) reflectWhy = "no material in use has kr > 0 or kt > 0";
+  else if (!secondary) reflectWhy = depthNote;
+  e.list.push_back({"reflection", e.reflection, reflectWhy});
+
+  e.transparency = secondary && !transparent.empty();
+  e.list.push_back({"transparency", e.transparency,
+                    transparent.empty() ? "no material in use has a transparency"
+                                        : (secondary ? "transparency in " + quotedList(transparent) : depthNote)});
+  e.transparentShadows = anyShadow && !transparent.empty();
+  e.list.push_back({"transparent_shadows", e.transparentShadows,
+                    e.transparentShadows ? "shadow rays pass transparent surfaces, attenuated by t"
+                                         : (transparent.empty() ? "no transparent surface" : "no shadow rays")});
+
+  e.textures = !textured.empty();
+  e.list.push_back({"textures", e.textures,
+                    textured.empty() ? "no material in use takes a texture" : "textures in " + quotedList(textured)});
+  e.emission = !emissive.empty();
+  e.list.push_back({"emission", e.emission,
+                    emissive.empty() ? "no emitting surface" : "emission in " + quotedList(emissive)});
+  e.gouraud = !gouraud.empty();
+  std::string gouraudWhy = gouraud.empty() ? "no mesh asks for shading: gouraud"
+                                           : "per-vertex lighting for " + quotedList(gouraud);
+  if (!gouraudFallback.empty()) gouraudWhy += "; " + quotedList(gouraudFallback) + " have no vertices and fall back to phong";
+  e.list.push_back({"gouraud_vertex_lighting", e.gouraud, gouraudWhy});
+  e.depthOfField = scene.camera->hasLens();
+  e.list.push_back({"depth_of_field", e.depthOfField,
+                    e.depthOfField ? "the camera has aperture > 0 (thin lens)" : "pinhole camera (aperture 0)"});
+  return e;
+}
+
+}  // namespace lancer

@@ -1,0 +1,36 @@
+// Cameras: a frame (position, forward, right, up) and a map from film positions to rays.
+#pragma once
+#include "core/geometry/ray.h"
+
+namespace lancer {
+
+class Params;
+
+class Camera {
+ public:
+  virtual ~Camera() = default;
+  // Called once the film's resolution is known.
+  void setResolution(int width, int height) {
+    width_ = width;
+    height_ = height;
+  }
+  // filmPos in pixels, (0,0) at the top-left corner of the image; lens in [0,1)^2.
+  virtual Ray generateRay(Vec2f filmPos, Vec2f lens) const = 0;
+  virtual bool hasLens() const { return false; }
+  // Camera-space depth of a world point (distance along the view direction).
+  float depth(const Vec3f& p) const { return dot(p - position_, forward_); }
+  const Vec3f& position() const { return position_; }
+  const Vec3f& forward() const { return forward_; }
+  const Vec3f& right() const { return right_; }
+  const Vec3f& up() const { return up_; }
+
+ protected:
+  // Reads position, look_at and up; up is made perpendicular to the view direction and
+  // image right is direction x up.
+  void readFrame(const Params& params);
+
+  Vec3f position_, forward_{0, 0, -1}, right_{1, 0, 0}, up_{0, 1, 0};
+  int width_ = 1, height_ = 1;
+};
+
+}  // namespace lancer

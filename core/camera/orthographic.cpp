@@ -1,0 +1,40 @@
+// "orthographic": parallel rays along the view direction; height is the world-space
+// height of the view, the width follows the image's aspect ratio.
+#include "core/camera/camera.h"
+#include "core/plugin/registry.h"
+#include "core/scene/build_context.h"
+
+namespace lancer {
+
+namespace {
+
+class OrthographicCamera final : public Camera {
+ public:
+  explicit OrthographicCamera(const Params& params) {
+    readFrame(params);
+    height_world_ = float(params.positive("height", 2.0));
+  }
+
+  Ray generateRay(Vec2f film, Vec2f) const override {
+    float pixel = height_world_ / float(height_);
+    float x = (film.x - 0.5f * width_) * pixel;
+    float y = (0.5f * height_ - film.y) * pixel;
+    Ray ray;
+    ray.origin = position_ + right_ * x + up_ * y;
+    ray.direction = forward_;
+    ray.mask = kCameraRayMask;
+    return ray;
+  }
+
+ private:
+  float height_world_ = 2;
+};
+
+}  // namespace
+
+LANCER_REGISTER_TYPE(Camera, "orthographic",
+                     [](const Params& p, BuildContext&) -> std::unique_ptr<Camera> {
+                       return std::make_unique<OrthographicCamera>(p);
+                     });
+
+}  // namespace lancer

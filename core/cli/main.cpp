@@ -1,0 +1,120 @@
+// lancer's command line:
+//   lancer render SCENE -o OUT.exr [--preview OUT.png] [--spp N] [--threads N] [--set KEY=VALUE ...]
+//   lancer info SCENE [--set KEY=VALUE ...]
+// Exit codes: 0 success, 1 error (one line on stderr), 130 interrupted (SIGINT).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include "core/cli/progress.h"
+#include "core/error.h"
+#include "core/render/output.h"
+#include "core/render/report.h"
+#include "core/scene/scene_loader.h"
+
+namespace {
+
+lancer::RenderControl* g_control = nullptr;
+std::atomic<bool> g_interrupted{false};
+
+void onInterrupt(int) {
+  g_interrupted = true;
+  if (g_control) g_control->cancel = true;
+}
+
+int renderCommand(const std::string& scenePath, const lancer::OutputPaths& paths, int spp, int threads,
+                  const std::vector<std::string>& overrides) {
+  auto scene = lancer::loadSceneFile(scenePath, overrides);
+  if (g_interrupted) throw lancer::Cancelled();
+  lancer::RenderControl control;
+  g_control = &control;
+  lancer::RenderOptions options{spp, threads};
+  int effectiveSpp = spp > 0 ? spp : scene->film.spp;
+
+  // The render runs on a worker so that this thread can draw progress and notice SIGINT.
+  std::exception_ptr failure;
+  std::unique_ptr<lancer::RenderResult> result;
+  std::atomic<bool> finished{false};
+  std::thread worker([&] {
+    try {
+      result = std::make_unique<lancer::RenderResult>(lancer::render(*scene, options, control));
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    finished = true;
+  });
+  lancer::ProgressBar bar(isatty(STDERR_FILENO));
+  while (!finished) {
+    bar.update(control.pixelsDone, control.pixelsTotal, effectiveSpp);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  worker.join();
+  bar.finish();
+  g_control = nullptr;
+  if (failure) std::rethrow_exception(failure);
+
+  lancer::writeOutputs(*scene, *result, paths);
+  const lancer::RayCounters& rays = result->rays;
+  uint64_t total = rays.camera + rays.shadow + rays.reflection + rays.refraction + rays.transparency;
+  std::fprintf(stderr, "lancer: %s: %dx%d, %d spp, %d threads, %.2f s, %srays/s, %llu NaN/Inf samples\n",
+               paths.image.c_str(), scene->film.width, scene->film.height, result->spp, result->threads,
+               result->seconds, lancer::formatRate(result->seconds > 0 ? total / result->seconds : 0).c_str(),
+               static_cast<unsigned long long>(rays.nonFinite));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"lancer: a plugin-based ray tracing engine on Embree"};
+  app.require_subcommand(1);
+  std::string scenePath;
+  lancer::OutputPaths paths;
+  int spp = 0, threads = 0;
+  std::vector<std::string> overrides;
+
+  auto* render = app.add_subcommand("render", "render a scene to an image");
+  render->add_option("scene", scenePath, "scene file (JSON)")->required();
+  render->add_option("-o,--output", paths.image, "output image: .exr (all channels) or .png/.jpg")->required();
+  render->add_option("--preview", paths.preview, "also write a display preview (.png/.jpg)");
+  render->add_option("--report", paths.report, "report path (default: OUTPUT with .report.json)");
+  render->add_option("--spp", spp, "samples per pixel (overrides film.spp)")->check(CLI::PositiveNumber);
+  render->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  render->add_option("--set", overrides, "override a scene value, e.g. film.width=256");
+
+  auto* info = app.add_subcommand("info", "print the scene analysis and report without rendering");
+  info->add_option("scene", scenePath, "scene file (JSON)")->required();
+  info->add_option("--set", overrides, "override a scene value, e.g. film.width=256");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  struct sigaction action {};
+  action.sa_handler = onInterrupt;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+
+  try {
+    if (*render) return renderCommand(scenePath, paths, spp, threads, overrides);
+    auto scene = lancer::loadSceneFile(scenePath, overrides);
+    std::cout << lancer::sceneReport(*scene).dump(2) << std::endl;
+    return 0;
+  } catch (const lancer::Cancelled&) {
+    std::fprintf(stderr, "lancer: interrupted; no output written\n");
+    return 130;
+  } catch (const lancer::Error& e) {
+    std::fprintf(stderr, "lancer: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lancer: internal error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,37 @@
+// Film: per-pixel sums of the camera samples and of the AOVs. Each pixel is owned by
+// one tile and so by one thread: no atomics. Filters gather: a pixel's samples are
+// drawn from its own filter (filter importance sampling, every weight 1), so the
+// result does not depend on tile boundaries or order.
+#pragma once
+#include <vector>
+
+#include "core/image/image_io.h"
+#include "core/integrators/integrator.h"
+#include "core/sampling/sample_stream.h"
+
+namespace lancer {
+
+// The offset of a sample from the pixel centre, in pixels, drawn from the filter:
+// box: uniform over the pixel; gaussian: sigma 0.5 px, truncated to radius 2 px.
+Vec2f sampleFilter(PixelFilter filter, SampleStream& samples);
+
+class Film {
+ public:
+  Film(int width, int height);
+  void add(int x, int y, const CameraSample& sample);
+  // The averaged image: R,G,B,A then the AOVs asked for (albedo.R/G/B, N.X/Y/Z, Z).
+  ImageChannels resolve(int spp, const std::vector<std::string>& aovs) const;
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  struct Pixel {
+    Color radiance, albedo;
+    Vec3f normal;
+    float alpha = 0, depth = 0;
+  };
+  int width_, height_;
+  std::vector<Pixel> pixels_;
+};
+
+}  // namespace lancer

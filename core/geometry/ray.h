@@ -1,0 +1,42 @@
+// Rays and the raw hit record that the Embree layer returns.
+#pragma once
+#include <cstdint>
+#include <limits>
+
+#include "core/math/vec.h"
+
+namespace lancer {
+
+// Visibility masks: each object carries the bits of the rays that may see it.
+enum RayMask : uint32_t {
+  kCameraRayMask = 1u << 0,     // camera rays (objects with visible_to_camera)
+  kShadowRayMask = 1u << 1,     // shadow rays (objects with casts_shadows)
+  kSecondaryRayMask = 1u << 2,  // reflected, refracted and transparency rays (every object)
+};
+
+struct Ray {
+  Vec3f origin;
+  Vec3f direction;  // need not be unit length for shadow rays (then tMax is 1)
+  float tMin = 0.0f;
+  float tMax = std::numeric_limits<float>::infinity();
+  uint32_t mask = kCameraRayMask;
+};
+
+// What Embree reports for the closest hit: which primitive, where along the ray and
+// where on the primitive. Shapes turn it into a SurfaceHit.
+struct RayHit {
+  float t = 0;
+  uint32_t geomId = ~0u;
+  uint32_t primId = ~0u;
+  float u = 0, v = 0;  // Embree's barycentric (or shape-defined) coordinates
+  Vec3f ng;            // unnormalised geometric normal as Embree reports it
+};
+
+// A ray is valid for Embree when its numbers are finite and its interval non-empty;
+// Embree 3 has undefined behaviour otherwise, so invalid rays are counted and dropped.
+inline bool isValidRay(const Ray& r) {
+  return isFinite(r.origin) && isFinite(r.direction) && !isBlack(r.direction) && r.tMin >= 0 &&
+         !(r.tMax < r.tMin) && !std::isnan(r.tMax);
+}
+
+}  // namespace lancer

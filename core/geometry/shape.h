@@ -1,0 +1,52 @@
+// Shape: anything that puts surfaces into the Embree scene (triangle meshes, spheres,
+// and the user geometry of plugins), and turns Embree's raw hit into a SurfaceHit.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "core/geometry/embree_scene.h"
+#include "core/geometry/ray.h"
+#include "core/math/transform.h"
+
+namespace lancer {
+
+// The local geometry at a hit, in world space.
+struct SurfaceHit {
+  Vec3f p;           // the hit point
+  Vec3f pError;      // bound on the rounding error of p, per component
+  Vec3f ng;          // unit geometric normal, on the shape's outward (emitting) side
+  Vec3f ns;          // unit shading normal, in the hemisphere of ng
+  Vec2f uv;          // surface parameterisation
+  Vec3f objectP;     // the point in the object's own space (solid textures)
+  uint32_t primId = 0;
+  Vec2f barycentric; // Embree's (u, v) for triangles: weights of vertices 1 and 2
+};
+
+// A point sampled on a shape's surface, for area lights.
+struct SurfaceSample {
+  Vec3f p, pError, n;  // n: unit geometric normal
+};
+
+class TriangleMesh;
+
+class Shape {
+ public:
+  virtual ~Shape() = default;
+  // Adds the surfaces to the scene with the given visibility mask; returns the geometry id.
+  virtual uint32_t attach(EmbreeScene& scene, uint32_t mask) = 0;
+  virtual SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const = 0;
+
+  virtual float area() const = 0;
+  // Uniform by area: pdf 1 / area(). u in [0,1)^2, uPick in [0,1) picks a primitive.
+  virtual SurfaceSample sampleArea(Vec2f u, float uPick) const = 0;
+
+  // Triangle meshes expose their vertices (Gouraud shading); other shapes return null.
+  virtual const TriangleMesh* triangleMesh() const { return nullptr; }
+  virtual std::string describe() const = 0;  // "mesh (12 triangles)", for reports
+};
+
+// Reads an object's "transform" list (scale, rotate, translate, matrix) into one transform.
+class Params;
+Transform readTransform(const Params& params, const std::string& key);
+
+}  // namespace lancer

@@ -1,0 +1,130 @@
+// "sphere": center, radius, placed by an optional similarity transform.
+//
+// Intersected as Embree user geometry in double precision, relative to the centre:
+// with o' = o - c, |o' + t d|^2 = r^2 is a d.d t^2 + 2 (o'.d) t + (o'.o' - r^2) = 0,
+// solved by the stable quadratic. Far from the origin (c at 1e5) float would lose
+// most digits of o'; double keeps them. The hit is then reprojected onto the sphere
+// (p = c + r (p - c) / |p - c|, in double), so the only error left is the rounding to
+// float: half an ulp per component.
+#include <cmath>
+
+#include "core/error.h"
+#include "core/geometry/shape.h"
+#include "core/math/float_error.h"
+#include "core/math/quadratic.h"
+#include "core/plugin/registry.h"
+#include "core/scene/build_context.h"
+
+namespace lancer {
+
+namespace {
+
+class Sphere final : public Shape, public UserGeometry {
+ public:
+  Sphere(const Vec3d& center, double radius, const Transform& toWorld)
+      : toWorld_(toWorld), toObject_(toWorld.inverse()) {
+    double scale = 1;
+    toWorld.isSimilarity(&scale);
+    center_ = toWorld.point(center);
+    radius_ = radius * scale;
+    objectCenter_ = center;
+  }
+
+  uint32_t attach(EmbreeScene& scene, uint32_t mask) override { return scene.addUserGeometry(this, 1, mask); }
+
+  void bounds(uint32_t, Vec3f& lo, Vec3f& hi) const override {
+    Vec3d r(radius_);
+    lo = Vec3f(center_ - r);
+    hi = Vec3f(center_ + r);
+    // Widen by an ulp so that rounding to float never cuts the sphere.
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = nextFloatDown(lo[i]);
+      hi[i] = nextFloatUp(hi[i]);
+    }
+  }
+
+  bool intersect(uint32_t, const Ray& ray, RayHit& hit) const override {
+    double t;
+    if (!closestRoot(ray, hit.t, t)) return false;
+    hit.t = float(t);
+    Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * t;
+    hit.ng = Vec3f(p - center_);
+    hit.u = hit.v = 0;
+    return true;
+  }
+
+  SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const override {
+    Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * double(hit.t);
+    Vec3d n = normalize(p - center_);
+    Vec3d onSphere = center_ + n * radius_;
+    SurfaceHit s;
+    s.p = Vec3f(onSphere);
+    s.pError = abs(s.p) * gamma(2);
+    s.ng = Vec3f(n);
+    s.ns = s.ng;
+    Vec3d local = toObject_.point(onSphere) - objectCenter_;
+    s.objectP = Vec3f(toObject_.point(onSphere));
+    s.uv = sphericalUv(local);
+    s.primId = 0;
+    return s;
+  }
+
+  float area() const override { return float(4 * M_PI * radius_ * radius_); }
+
+  SurfaceSample sampleArea(Vec2f u, float) const override {
+    double z = 1 - 2 * double(u.x), r = std::sqrt(std::max(0.0, 1 - z * z)), phi = 2 * M_PI * u.y;
+    Vec3d n{r * std::cos(phi), r * std::sin(phi), z};
+    SurfaceSample s;
+    s.p = Vec3f(center_ + n * radius_);
+    s.pError = abs(s.p) * gamma(2);
+    s.n = Vec3f(n);
+    return s;
+  }
+
+  std::string describe() const override { return "sphere"; }
+
+  // u: azimuth about +y from +x in [0,1) (right-handed, so +x turns towards -z); v: -y (0) to +y (1).
+  static Vec2f sphericalUv(const Vec3d& d) {
+    double phi = std::atan2(-d.z, d.x);
+    if (phi < 0) phi += 2 * M_PI;
+    double len = length(d);
+    double v = len > 0 ? std::acos(std::clamp(-d.y / len, -1.0, 1.0)) / M_PI : 0.5;
+    float u = float(phi / (2 * M_PI));
+    if (u >= 1.0f) u = 0.0f;
+    return {u, float(v)};
+  }
+
+ private:
+  // The nearest root in (ray.tMin, tMax), in double.
+  bool closestRoot(const Ray& ray, float tMax, double& t) const {
+    Vec3d o = Vec3d(ray.origin) - center_, d(ray.direction);
+    double a = dot(d, d), b = 2 * dot(o, d), c = dot(o, o) - radius_ * radius_;
+    double t0, t1;
+    if (!solveQuadratic(a, b, c, t0, t1)) return false;
+    double lo = ray.tMin, hi = tMax;
+    if (t0 > lo && t0 < hi) t = t0;
+    else if (t1 > lo && t1 < hi) t = t1;
+    else return false;
+    // Embree keeps t as a float: a root that rounds to tMin or below is not in range.
+    return float(t) > ray.tMin && float(t) < tMax;
+  }
+
+  Transform toWorld_, toObject_;
+  Vec3d center_, objectCenter_;
+  double radius_ = 1;
+};
+
+std::unique_ptr<Shape> makeSphere(const Params& params, BuildContext&) {
+  Vec3d center(params.vec3("center", Vec3f(0.f)));
+  double radius = params.positive("radius", 1.0);
+  Transform toWorld = readTransform(params, "transform");
+  if (!toWorld.isSimilarity())
+    params.fail("transform", "a sphere takes only rotations, uniform scales and translations (use a quadric ellipsoid)");
+  return std::make_unique<Sphere>(center, radius, toWorld);
+}
+
+}  // namespace
+
+LANCER_REGISTER_TYPE(Shape, "sphere", makeSphere);
+
+}  // namespace lancer

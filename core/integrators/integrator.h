@@ -1,0 +1,48 @@
+// Integrators compute the radiance along a camera ray from the built Scene.
+#pragma once
+#include <cstdint>
+
+#include "core/scene/scene.h"
+#include "core/sampling/sample_stream.h"
+
+namespace lancer {
+
+class Params;
+
+// Rays traced by kind; one instance per worker thread, summed at the end, so that
+// counting costs no shared memory traffic.
+struct RayCounters {
+  uint64_t camera = 0, shadow = 0, reflection = 0, refraction = 0, transparency = 0;
+  uint64_t invalid = 0;       // rays rejected before tracing (NaN or empty interval)
+  uint64_t nonFinite = 0;     // samples whose radiance was NaN or Inf (set to zero)
+  RayCounters& operator+=(const RayCounters& o) {
+    camera += o.camera; shadow += o.shadow; reflection += o.reflection; refraction += o.refraction;
+    transparency += o.transparency; invalid += o.invalid; nonFinite += o.nonFinite;
+    return *this;
+  }
+};
+
+// What a camera sample yields: radiance and the first hit's data for the AOVs.
+struct CameraSample {
+  Color radiance;
+  float alpha = 0;  // coverage: 1 when the camera ray hit something
+  Color albedo;
+  Vec3f normal;
+  float depth = 0;
+};
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  // Called once before rendering, with the scene fully built and analysed.
+  virtual void prepare(const Scene&) {}
+  virtual CameraSample trace(const Scene& scene, const Ray& cameraRay, SampleStream& samples,
+                             RayCounters& counters) const = 0;
+
+  // The keys every integrator shares: type, max_depth (ray segments, camera ray
+  // included) and min_contribution. Factories call it first.
+  void readCommon(const Params& params);
+  IntegratorSettings settings;
+};
+
+}  // namespace lancer

@@ -1,0 +1,251 @@
+// "whitted": the seed's recursive ray tracer (3.4.1, after Whitted 1980).
+//
+// At each hit: emission, direct light from every light (a shadow ray per light sample
+// unless the light has shadows: false; area lights sampled), the ambient term kd * I_a,
+// then a reflected ray if kr > 0 and a refracted ray if kt > 0:
+//   I = I_a + I_d + I_s + kr R + kt T
+// A `transparency` t blends the surface with what lies behind it:
+//   I = t I_behind + (1 - t) I_surface.
+// A branch stops, exactly by the contract's four rules, when it leaves the scene, hits a
+// surface with kr = kt = 0 (and no transparency), when its weight (the product of the kr,
+// kt, t and 1 - t factors from the camera, largest channel) falls below min_contribution,
+// or when max_depth segments (camera ray included) have been traced. The last segment
+// sees emitters only, as with max_depth 1.
+#include <cmath>
+
+#include "core/geometry/triangle_mesh.h"
+#include "core/integrators/integrator.h"
+#include "core/math/float_error.h"
+#include "core/plugin/registry.h"
+#include "core/scene/build_context.h"
+
+namespace lancer {
+
+namespace {
+
+// Snell-Descartes: sin(theta_t) = eta sin(theta_i), eta = n_incident / n_transmitted.
+// n faces wo. Returns false under total internal reflection.
+bool refractDirection(const Vec3f& wo, const Vec3f& n, float eta, Vec3f& wt) {
+  float cosI = dot(n, wo);
+  float sin2T = eta * eta * std::max(0.0f, 1 - cosI * cosI);
+  if (sin2T >= 1) return false;
+  float cosT = std::sqrt(1 - sin2T);
+  wt = -wo * eta + n * (eta * cosI - cosT);
+  return true;
+}
+
+Vec3f reflectDirection(const Vec3f& wo, const Vec3f& n) { return n * (2 * dot(n, wo)) - wo; }
+
+class WhittedIntegrator final : public Integrator {
+ public:
+  explicit WhittedIntegrator(const Params& params) { readCommon(params); }
+
+  void prepare(const Scene& scene) override {
+    ambient_ = Color(0.f);
+    for (const auto& light : scene.lights) ambient_ += light->ambient();
+  }
+
+  CameraSample trace(const Scene& scene, const Ray& ray, SampleStream& samples,
+                     RayCounters& counters) const override {
+    CameraSample out;
+    ++counters.camera;
+    out.radiance = radiance(scene, ray, 1, Color(1.f), samples, counters, &out);
+    return out;
+  }
+
+ private:
+  struct Shading {
+    const SceneObject* object;
+    SurfaceHit hit;
+    ShadingContext sc;
+    bool frontFace;
+  };
+
+  Color radiance(const Scene& scene, const Ray& ray, int depth, const Color& weight, SampleStream& samples,
+                 RayCounters& counters, CameraSample* firstHit) const {
+    if (!isValidRay(ray)) {
+      ++counters.invalid;
+      return Color(0.f);
+    }
+    RayHit rh;
+    if (!scene.embree->intersect(ray, rh)) return scene.background;
+    Shading s = shade(scene, ray, rh);
+    const Material& m = *s.object->material;
+    if (firstHit) {
+      firstHit->alpha = 1;
+      firstHit->albedo = m.diffuse(s.sc);
+      firstHit->normal = s.sc.n;
+      firstHit->depth = scene.camera->depth(s.hit.p);
+    }
+
+    Color result(0.f);
+    if (scene.effects.emission && !isBlack(m.emission) && (s.frontFace || m.twoSided)) result += m.emission;
+    if (depth >= settings.maxDepth) return result;  // the last segment sees emitters only
+
+    float t = scene.effects.transparency ? m.transparency.at(dot(s.sc.n, s.sc.wo)) : 0.0f;
+    Color surface = directLight(scene, s, ray, samples, counters);
+    if (scene.effects.ambient) surface += m.diffuse(s.sc) * ambient_;
+
+    Color surfaceWeight = weight * (1 - t);
+    Color kr = scene.effects.reflection ? m.kr.eval(s.sc.texture) : Color(0.f);
+    if (scene.effects.refraction) {
+      Color kt = m.kt.eval(s.sc.texture);
+      if (!isBlack(kt)) {
+        // Entering through the side of the geometric normal bends by 1 / ior.
+        float eta = s.frontFace ? 1 / m.ior : m.ior;
+        Vec3f wt;
+        if (refractDirection(s.sc.wo, s.sc.n, eta, wt)) {
+          Color w = surfaceWeight * kt;
+          if (maxComponent(w) >= settings.minContribution) {
+            ++counters.refraction;
+            surface += kt * radiance(scene, spawn(s.hit, wt), depth + 1, w, samples, counters, nullptr);
+          }
+        } else {
+          kr += kt;  // total internal reflection: the transmitted weight goes to the mirror ray
+        }
+      }
+    }
+    if (!isBlack(kr)) {
+      Color w = surfaceWeight * kr;
+      if (maxComponent(w) >= settings.minContribution) {
+        ++counters.reflection;
+        Vec3f wr = reflectDirection(s.sc.wo, s.sc.n);
+        surface += kr * radiance(scene, spawn(s.hit, wr), depth + 1, w, samples, counters, nullptr);
+      }
+    }
+    result += surface * (1 - t);
+
+    if (t > 0 && maxComponent(weight * t) >= settings.minContribution) {
+      ++counters.transparency;
+      Vec3f d = normalize(ray.direction);
+      result += radiance(scene, spawn(s.hit, d), depth + 1, weight * t, samples, counters, nullptr) * t;
+    }
+    return result;
+  }
+
+  Shading shade(const Scene& scene, const Ray& ray, const RayHit& rh) const {
+    Shading s;
+    s.object = &scene.objects[rh.geomId];
+    s.hit = s.object->shape->surfaceHit(ray, rh);
+    Vec3f wo = -normalize(ray.direction);
+    s.frontFace = dot(s.hit.ng, wo) > 0;
+    Vec3f ng = s.frontFace ? s.hit.ng : -s.hit.ng;
+    Vec3f ns = s.object->shading == ShadingMode::Flat ? s.hit.ng : s.hit.ns;
+    ns = faceForward(ns, ng);
+    s.sc = ShadingContext{s.hit.p, ns, ng, wo, TextureQuery{s.hit.p, s.hit.objectP, s.hit.uv}};
+    return s;
+  }
+
+  static Ray spawn(const SurfaceHit& hit, const Vec3f& direction) {
+    Ray r;
+    r.origin = offsetRayOrigin(hit.p, hit.pError, hit.ng, direction);
+    r.direction = direction;
+    r.mask = kSecondaryRayMask;
+    return r;
+  }
+
+  Color directLight(const Scene& scene, const Shading& s, const Ray& ray, SampleStream& samples,
+                    RayCounters& counters) const {
+    const TriangleMesh* mesh = s.object->shading == ShadingMode::Gouraud ? s.object->shape->triangleMesh() : nullptr;
+    if (!mesh) return directLightAt(scene, s.sc, s.hit.p, s.hit.pError, s.sc.ng, *s.object->material, samples, counters);
+    // Gouraud (seed 3.2.3.3): light the triangle's three vertices, with their own
+    // normals and shadow tests, and interpolate the intensities.
+    const uint32_t* tri = mesh->triangle(s.hit.primId);
+    float b[3] = {1 - s.hit.barycentric.x - s.hit.barycentric.y, s.hit.barycentric.x, s.hit.barycentric.y};
+    Color sum(0.f);
+    for (int k = 0; k < 3; ++k) {
+      Vec3f pv = mesh->position(tri[k]);
+      ShadingContext vc = s.sc;
+      vc.p = pv;
+      vc.wo = normalize(ray.origin - pv);
+      vc.n = faceForward(mesh->normal(tri[k]), s.sc.ng);
+      if (isBlack(vc.n)) vc.n = s.sc.ng;
+      sum += directLightAt(scene, vc, pv, mesh->vertexError(tri[k]), s.sc.ng, *s.object->material, samples, counters) * b[k];
+    }
+    return sum;
+  }
+
+  Color directLightAt(const Scene& scene, const ShadingContext& sc, const Vec3f& p, const Vec3f& pError,
+                      const Vec3f& ng, const Material& m, SampleStream& samples, RayCounters& counters) const {
+    Color total(0.f);
+    for (size_t i = 0; i < scene.lights.size(); ++i) {
+      const Light& light = *scene.lights[i];
+      if (light.isAmbient()) continue;
+      int n = light.sampleCount();
+      Color sum(0.f);
+      for (int k = 0; k < n; ++k) {
+        LightSample ls;
+        if (!light.sample(p, samples, ls)) continue;
+        float cosTheta = dot(sc.n, ls.wi);
+        // Lit only when both the shading and the geometric normal face the light: no
+        // light leaks through a surface whose interpolated normal leans over the terminator.
+        if (cosTheta <= 0 || dot(ng, ls.wi) <= 0) continue;
+        Color f = m.brdf(sc, ls.wi);
+        if (isBlack(f)) continue;
+        Color contribution = f * ls.value * cosTheta;
+        if (scene.effects.shadowRays[i]) {
+          float visibility = shadowTransmittance(scene, p, pError, ng, ls, counters);
+          if (visibility == 0) continue;
+          contribution *= visibility;
+        }
+        sum += contribution;
+      }
+      total += sum / float(n);
+    }
+    return total;
+  }
+
+  // 1 when nothing blocks the light, 0 when an opaque surface does; transparent
+  // surfaces pass the light attenuated by t. kt surfaces are opaque (no caustics).
+  float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
+                            const LightSample& ls, RayCounters& counters) const {
+    Ray r;
+    r.origin = offsetRayOrigin(p, pError, ng, ls.wi);
+    r.mask = kShadowRayMask;
+    if (ls.atInfinity) {
+      r.direction = ls.wi;
+    } else {
+      // Aim at the light point moved off its own surface, and stop just before it.
+      Vec3f target = isBlack(ls.pLightError) ? ls.pLight : offsetRayOrigin(ls.pLight, ls.pLightError, ls.nLight, -ls.wi);
+      r.direction = target - r.origin;
+      r.tMax = nextFloatDown(1.0f);
+    }
+    ++counters.shadow;
+    if (!isValidRay(r)) {
+      ++counters.invalid;
+      return 0;
+    }
+    if (!scene.effects.transparentShadows) return scene.embree->occluded(r) ? 0.0f : 1.0f;
+    float transmittance = 1;
+    for (int segment = 0; segment < 64; ++segment) {
+      RayHit rh;
+      if (!scene.embree->intersect(r, rh)) return transmittance;
+      const SceneObject& object = scene.objects[rh.geomId];
+      SurfaceHit hit = object.shape->surfaceHit(r, rh);
+      Vec3f d = normalize(r.direction);
+      float t = object.material->transparency.at(dot(hit.ns, d));
+      if (t <= 0) return 0;
+      transmittance *= t;
+      // Continue from just past the surface, towards the same end point.
+      Vec3f end = r.origin + r.direction * r.tMax;
+      r.origin = offsetRayOrigin(hit.p, hit.pError, hit.ng, d);
+      if (!ls.atInfinity) {
+        r.direction = end - r.origin;
+        if (dot(r.direction, d) <= 0) return transmittance;
+        r.tMax = 1.0f;
+      }
+    }
+    return transmittance;
+  }
+
+  Color ambient_;
+};
+
+}  // namespace
+
+LANCER_REGISTER_TYPE(Integrator, "whitted",
+                     [](const Params& p, BuildContext&) -> std::unique_ptr<Integrator> {
+                       return std::make_unique<WhittedIntegrator>(p);
+                     });
+
+}  // namespace lancer

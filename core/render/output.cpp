@@ -1,0 +1,40 @@
+#include "core/render/output.h"
+
+#include <chrono>
+#include <filesystem>
+
+#include "core/render/report.h"
+
+namespace lancer {
+
+std::string defaultReportPath(const std::string& imagePath) {
+  std::filesystem::path p(imagePath);
+  return (p.parent_path() / (p.stem().string() + ".report.json")).string();
+}
+
+ImageChannels filmImage(const Scene& scene, const RenderResult& result) {
+  ImageChannels image = result.film.resolve(result.spp, scene.film.aovs);
+  image.attributes = {{"lancer:version", std::string(LANCER_VERSION)},
+                      {"lancer:spp", result.spp},
+                      {"lancer:seed", int(scene.film.seed)},
+                      {"lancer:scene_hash", scene.hash},
+                      {"lancer:integrator", scene.integratorSettings.type}};
+  return image;
+}
+
+double writeOutputs(const Scene& scene, const RenderResult& result, const OutputPaths& paths) {
+  auto start = std::chrono::steady_clock::now();
+  ImageChannels image = filmImage(scene, result);
+  if (isPreviewExtension(paths.image)) writePreview(image, paths.image, scene.film.view);
+  else writeExr(image, paths.image);
+  if (!paths.preview.empty()) writePreview(image, paths.preview, scene.film.view);
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::ordered_json report = renderReport(scene, result);
+  report["phases_seconds"]["write"] = seconds;
+  report["outputs"] = {{"image", paths.image}};
+  if (!paths.preview.empty()) report["outputs"]["preview"] = paths.preview;
+  writeJsonFile(report, paths.report.empty() ? defaultReportPath(paths.image) : paths.report);
+  return seconds;
+}
+
+}  // namespace lancer

@@ -1,0 +1,78 @@
+#include "core/render/renderer.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <chrono>
+
+#include "core/error.h"
+
+namespace lancer {
+
+int resolveThreadCount(int requested) {
+  return requested > 0 ? requested : tbb::info::default_concurrency();
+}
+
+RenderResult render(const Scene& scene, const RenderOptions& options, RenderControl& control) {
+  const FilmSettings& fs = scene.film;
+  int spp = options.spp > 0 ? options.spp : fs.spp;
+  int threads = resolveThreadCount(options.threads);
+  int x0 = 0, y0 = 0, x1 = fs.width, y1 = fs.height;
+  if (fs.hasCrop) x0 = fs.crop[0], y0 = fs.crop[1], x1 = fs.crop[2], y1 = fs.crop[3];
+
+  constexpr int kTile = 16;
+  int tilesX = (x1 - x0 + kTile - 1) / kTile, tilesY = (y1 - y0 + kTile - 1) / kTile;
+  RenderResult result{Film(fs.width, fs.height), spp, threads, {}, 0};
+  control.pixelsDone = 0;
+  control.pixelsTotal = int64_t(x1 - x0) * (y1 - y0);
+  tbb::enumerable_thread_specific<RayCounters> counters;
+  const Camera& camera = *scene.camera;
+  const Integrator& integrator = *scene.integrator;
+  Film& film = result.film;
+
+  auto start = std::chrono::steady_clock::now();
+  // Embree builds and traces on TBB too: a global_control caps both at `threads`.
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& range) {
+      RayCounters& local = counters.local();
+      for (int tile = range.begin(); tile != range.end(); ++tile) {
+        if (control.cancel.load(std::memory_order_relaxed)) return;
+        int tx = x0 + (tile % tilesX) * kTile, ty = y0 + (tile / tilesX) * kTile;
+        int txEnd = std::min(tx + kTile, x1), tyEnd = std::min(ty + kTile, y1);
+        for (int y = ty; y < tyEnd; ++y)
+          for (int x = tx; x < txEnd; ++x) {
+            uint64_t pixelIndex = uint64_t(y) * fs.width + x;
+            for (int s = 0; s < spp; ++s) {
+              SampleStream samples(fs.seed, pixelIndex, uint32_t(s));
+              Vec2f offset = fs.jitter ? sampleFilter(fs.filter, samples) : Vec2f(0, 0);
+              Vec2f lens = samples.next2D();
+              Ray ray = camera.generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
+              CameraSample cs = integrator.trace(scene, ray, samples, local);
+              if (!isFinite(cs.radiance)) {
+                ++local.nonFinite;
+                cs.radiance = Color(0.f);
+              }
+              if (!isFinite(cs.albedo) || !isFinite(cs.normal) || !std::isfinite(cs.depth)) {
+                ++local.nonFinite;
+                cs.albedo = cs.normal = Color(0.f);
+                cs.depth = 0;
+              }
+              film.add(x, y, cs);
+            }
+          }
+        control.pixelsDone.fetch_add(int64_t(txEnd - tx) * (tyEnd - ty), std::memory_order_relaxed);
+      }
+    });
+  });
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (control.cancel.load()) throw Cancelled();
+  for (const RayCounters& c : counters) result.rays += c;
+  return result;
+}
+
+}  // namespace lancer

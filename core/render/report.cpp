@@ -1,0 +1,85 @@
+#include "core/render/report.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+
+namespace lancer {
+
+size_t peakMemoryBytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return size_t(usage.ru_maxrss) * 1024;  // ru_maxrss is in KiB on Linux
+}
+
+nlohmann::ordered_json sceneReport(const Scene& scene) {
+  nlohmann::ordered_json r;
+  r["lancer"] = LANCER_VERSION;
+  r["scene"] = scene.name;
+  r["scene_hash"] = scene.hash;
+  const FilmSettings& f = scene.film;
+  r["settings"] = {{"width", f.width},
+                   {"height", f.height},
+                   {"spp", f.spp},
+                   {"seed", f.seed},
+                   {"filter", f.filter == PixelFilter::Box ? "box" : "gaussian"},
+                   {"aovs", f.aovs},
+                   {"integrator", scene.integratorSettings.type},
+                   {"max_depth", scene.integratorSettings.maxDepth},
+                   {"min_contribution", scene.integratorSettings.minContribution}};
+  r["objects"] = scene.objects.size();
+  r["lights"] = scene.lights.size();
+  auto& effects = r["effects"] = nlohmann::ordered_json::array();
+  for (const Effect& e : scene.effects.list) effects.push_back({{"name", e.name}, {"runs", e.runs}, {"why", e.why}});
+  auto& plugins = r["plugins"] = nlohmann::ordered_json::array();
+  for (const auto& [name, types] : scene.plugins) plugins.push_back({{"name", name}, {"types", types}});
+  r["notes"] = scene.notes;
+  auto& phases = r["phases_seconds"] = nlohmann::ordered_json::object();
+  for (const std::string& p : scene.phaseOrder) phases[p] = scene.phaseSeconds.at(p);
+  r["peak_memory_bytes"] = peakMemoryBytes();
+  return r;
+}
+
+nlohmann::ordered_json renderReport(const Scene& scene, const RenderResult& result) {
+  nlohmann::ordered_json r = sceneReport(scene);
+  r["settings"]["spp"] = result.spp;
+  r["settings"]["threads"] = result.threads;
+  r["phases_seconds"]["render"] = result.seconds;
+  const RayCounters& c = result.rays;
+  uint64_t total = c.camera + c.shadow + c.reflection + c.refraction + c.transparency;
+  r["rays"] = {{"camera", c.camera},         {"shadow", c.shadow},
+               {"reflection", c.reflection}, {"refraction", c.refraction},
+               {"transparency", c.transparency}, {"total", total},
+               {"invalid_rejected", c.invalid}};
+  r["rays_per_second"] = result.seconds > 0 ? double(total) / result.seconds : 0.0;
+  r["nonfinite_samples"] = c.nonFinite;
+  r["peak_memory_bytes"] = peakMemoryBytes();
+  return r;
+}
+
+void writeJsonFile(const nlohmann::ordered_json& json, const std::string& path) {
+  std::filesystem::path target(path);
+  std::filesystem::path temp = target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(getpid()));
+  {
+    std::ofstream out(temp);
+    if (!out) throw Error(path + ": cannot write the report");
+    out << json.dump(2) << "\n";
+    if (!out) {
+      std::filesystem::remove(temp);
+      throw Error(path + ": cannot write the report");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, target, ec);
+  if (ec) {
+    std::filesystem::remove(temp);
+    throw Error(path + ": cannot write the report: " + ec.message());
+  }
+}
+
+}  // namespace lancer

@@ -1,0 +1,36 @@
+#include "core/scene/build_context.h"
+
+#include "core/error.h"
+#include "core/textures/texture.h"
+
+namespace lancer {
+
+std::filesystem::path BuildContext::resolveFile(const Params& params, const std::string& key) const {
+  std::string name = params.string(key);
+  std::filesystem::path path = name;
+  if (path.is_relative()) path = baseDir_ / path;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) params.fail(key, "file not found: " + path.string());
+  return path;
+}
+
+const Texture* BuildContext::texture(const Params& params, const std::string& key,
+                                     const std::string& name) const {
+  auto it = textures_.find(name);
+  if (it == textures_.end()) params.fail(key, "unknown texture '" + name + "'");
+  return it->second;
+}
+
+ColorInput readColorInput(const Params& params, const std::string& key, const Color& fallback,
+                          BuildContext& context) {
+  ColorInput input;
+  if (auto name = params.textureReference(key)) {
+    input.texture = context.texture(params, key, *name);
+    input.textureName = *name;
+    return input;
+  }
+  input.value = params.color(key, fallback);
+  return input;
+}
+
+}  // namespace lancer

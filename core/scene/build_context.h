@@ -1,0 +1,75 @@
+// BuildContext: what a factory may use while it builds its object from Params: paths
+// relative to the scene, the scene's textures, and the creation of nested typed
+// objects (an area light's shape, later a CSG tree's leaves) through the registry.
+#pragma once
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/geometry/shape.h"
+#include "core/plugin/plugin_loader.h"
+#include "core/plugin/registry.h"
+#include "core/scene/params.h"
+
+namespace lancer {
+
+class Texture;
+class Shape;
+
+// An object that a factory asks the scene to add besides itself (an area light's
+// visible emitting surface).
+struct EmitterObject {
+  std::unique_ptr<Shape> shape;
+  Color radiance;
+  bool twoSided = false;
+  std::string name;
+};
+
+class BuildContext {
+ public:
+  BuildContext(std::string sceneName, std::filesystem::path baseDir)
+      : sceneName_(std::move(sceneName)), baseDir_(std::move(baseDir)) {}
+
+  const std::string& sceneName() const { return sceneName_; }
+  // The file named by params[key], relative to the scene; an Error if it does not exist.
+  std::filesystem::path resolveFile(const Params& params, const std::string& key) const;
+
+  // Builds an object of a category from params["type"] (loading its plugin if needed)
+  // and rejects the keys the factory did not read.
+  template <typename T>
+  std::unique_ptr<T> create(TypeCategory category, const Params& params) {
+    std::string type = params.string("type");
+    std::string where = params.file() + ": " + params.pathOf("type");
+    std::string plugin = PluginLoader::global().require(category, type, where);
+    if (!plugin.empty()) pluginTypes_[plugin].insert(type);
+    const Factory<T>* factory = Registry::global().find<T>(category, type);
+    std::unique_ptr<T> object = (*factory)(params, *this);
+    params.finish();
+    return object;
+  }
+
+  void setTexture(const std::string& name, const Texture* texture) { textures_[name] = texture; }
+  const Texture* texture(const Params& params, const std::string& key, const std::string& name) const;
+
+  void addEmitter(EmitterObject object) { emitters_.push_back(std::move(object)); }
+  std::vector<EmitterObject> takeEmitters() { return std::move(emitters_); }
+
+  // Remarks for the render report ("sphere 'ball': gouraud falls back to phong").
+  void note(const std::string& text) { notes_.push_back(text); }
+  const std::vector<std::string>& notes() const { return notes_; }
+  // Plugin name -> the types of it this scene used.
+  const std::map<std::string, std::set<std::string>>& pluginTypes() const { return pluginTypes_; }
+
+ private:
+  std::string sceneName_;
+  std::filesystem::path baseDir_;
+  std::map<std::string, const Texture*> textures_;
+  std::vector<EmitterObject> emitters_;
+  std::vector<std::string> notes_;
+  std::map<std::string, std::set<std::string>> pluginTypes_;
+};
+
+}  // namespace lancer

@@ -1,0 +1,90 @@
+// Scene: the built, immutable result of loading. Integrators see this, never JSON.
+#pragma once
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/camera/camera.h"
+#include "core/geometry/embree_scene.h"
+#include "core/geometry/shape.h"
+#include "core/lights/light.h"
+#include "core/materials/material.h"
+#include "core/textures/texture.h"
+
+namespace lancer {
+
+class Integrator;
+
+enum class ShadingMode { Flat, Gouraud, Phong };
+enum class PixelFilter { Box, Gaussian };
+
+struct SceneObject {
+  std::string name;  // as given, or "objects[i]"
+  std::unique_ptr<Shape> shape;
+  const Material* material = nullptr;
+  ShadingMode shading = ShadingMode::Phong;
+  bool visibleToCamera = true;
+  bool castsShadows = true;
+  uint32_t geomId = 0;
+};
+
+struct FilmSettings {
+  int width = 512, height = 512, spp = 16;
+  uint64_t seed = 0;
+  PixelFilter filter = PixelFilter::Box;
+  bool jitter = true;  // false: every sample at the pixel centre (analytic tests)
+  std::vector<std::string> aovs{"albedo", "normal", "depth"};
+  int crop[4] = {0, 0, 0, 0};  // x0, y0, x1, y1 (exclusive); all zero: whole image
+  bool hasCrop = false;
+  std::string view = "standard";
+};
+
+struct IntegratorSettings {
+  std::string type = "whitted";
+  int maxDepth = 8;
+  float minContribution = 0.001f;
+};
+
+// One effect of the scene analysis: whether it runs, and why.
+struct Effect {
+  std::string name;
+  bool runs = false;
+  std::string why;
+};
+
+// What the scene calls for. Integrators test these flags, and the report lists them.
+struct Effects {
+  std::vector<bool> shadowRays;  // per light
+  bool reflection = false, refraction = false, transparency = false;
+  bool transparentShadows = false;  // shadow rays must pass transparent surfaces
+  bool textures = false, areaLights = false, ambient = false, gouraud = false;
+  bool depthOfField = false, emission = false;
+  std::vector<Effect> list;
+};
+
+struct Scene {
+  std::string name;        // the file as named on the command line, or "<dict>"
+  std::string hash;        // of the canonical JSON, for image metadata
+  nlohmann::ordered_json json;  // the scene as loaded (after --set overrides)
+  std::unique_ptr<EmbreeScene> embree;
+  std::vector<SceneObject> objects;  // index = Embree geometry id
+  std::vector<std::unique_ptr<Light>> lights;
+  std::vector<std::unique_ptr<Material>> materials;
+  std::vector<std::unique_ptr<Texture>> textures;
+  std::unique_ptr<Camera> camera;
+  std::unique_ptr<Integrator> integrator;
+  FilmSettings film;
+  IntegratorSettings integratorSettings;
+  Color background;
+  Effects effects;
+  std::map<std::string, std::set<std::string>> plugins;  // plugin -> types used
+  std::vector<std::string> notes;
+  std::map<std::string, double> phaseSeconds;  // parse, plugins, build, ...
+  std::vector<std::string> phaseOrder;
+};
+
+}  // namespace lancer

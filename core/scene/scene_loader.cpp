@@ -1,0 +1,316 @@
+#include "core/scene/scene_loader.h"
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include "core/analysis/effects.h"
+#include "core/error.h"
+#include "core/integrators/integrator.h"
+#include "core/lights/area_light.h"
+#include "core/scene/build_context.h"
+
+namespace lancer {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(Scene& scene) : scene_(scene), start_(Clock::now()) {}
+  void end(const std::string& phase) {
+    auto now = Clock::now();
+    scene_.phaseSeconds[phase] += std::chrono::duration<double>(now - start_).count();
+    if (std::find(scene_.phaseOrder.begin(), scene_.phaseOrder.end(), phase) == scene_.phaseOrder.end())
+      scene_.phaseOrder.push_back(phase);
+    start_ = now;
+  }
+
+ private:
+  Scene& scene_;
+  Clock::time_point start_;
+};
+
+std::string fnv1a(const std::string& text) {
+  uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ULL;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// Every "type" the scene names, with the category it belongs to, so that the plugins
+// are resolved (and loaded) before anything is built.
+void requireTypes(const Params& root, Scene& scene) {
+  auto need = [&](TypeCategory category, const Params& p) {
+    if (!p.has("type")) return;
+    std::string type = p.string("type");
+    std::string plugin = PluginLoader::global().require(category, type, p.file() + ": " + p.pathOf("type"));
+    if (!plugin.empty()) scene.plugins[plugin].insert(type);
+  };
+  auto eachEntry = [&](const char* key, TypeCategory category) {
+    if (!root.has(key)) return;
+    const Json& table = root.raw(key);
+    if (!table.is_object()) return;  // reported with its path when built
+    for (auto it = table.begin(); it != table.end(); ++it)
+      if (it->is_object()) need(category, Params(*it, root.file(), std::string(key) + "." + it.key()));
+  };
+  auto eachItem = [&](const char* key, TypeCategory category) {
+    if (!root.has(key) || !root.raw(key).is_array()) return;
+    for (const Params& p : root.objects(key)) {
+      if (!p.has("type")) continue;
+      need(category, p);
+      if (p.has("shape") && p.raw("shape").is_object()) need(TypeCategory::Shape, p.object("shape"));
+    }
+  };
+  eachEntry("textures", TypeCategory::Texture);
+  eachEntry("materials", TypeCategory::Material);
+  eachItem("lights", TypeCategory::Light);
+  eachItem("objects", TypeCategory::Shape);
+  if (root.has("integrator") && root.raw("integrator").is_object()) need(TypeCategory::Integrator, root.object("integrator"));
+  if (root.has("camera") && root.raw("camera").is_object()) need(TypeCategory::Camera, root.object("camera"));
+}
+
+void readFilm(const Params& p, FilmSettings& film) {
+  film.width = p.integer("width", 512, 1);
+  film.height = p.integer("height", 512, 1);
+  film.spp = p.integer("spp", 16, 1);
+  film.seed = uint64_t(p.integer("seed", 0, 0));
+  film.filter = p.choice("filter", {"box", "gaussian"}, "box") == "gaussian" ? PixelFilter::Gaussian : PixelFilter::Box;
+  film.jitter = p.boolean("jitter", true);
+  film.view = p.choice("view", {"standard", "raw"}, "standard");
+  if (p.has("aovs")) {
+    const Json& list = p.raw("aovs");
+    if (!list.is_array()) p.fail("aovs", "expected a list of AOV names, got " + describeJson(list));
+    film.aovs.clear();
+    for (size_t i = 0; i < list.size(); ++i) {
+      std::string key = "aovs[" + std::to_string(i) + "]";
+      if (!list[i].is_string()) p.fail(key, "expected one of 'albedo', 'normal', 'depth', got " + describeJson(list[i]));
+      std::string name = list[i].get<std::string>();
+      if (name != "albedo" && name != "normal" && name != "depth")
+        p.fail(key, "expected one of 'albedo', 'normal', 'depth', got '" + name + "'");
+      film.aovs.push_back(name);
+    }
+  }
+  if (p.has("crop")) {
+    std::vector<double> c = p.numbers("crop");
+    if (c.size() != 4) p.fail("crop", "expected [x0, y0, x1, y1]");
+    for (int i = 0; i < 4; ++i) film.crop[i] = int(c[i]);
+    if (!(0 <= film.crop[0] && film.crop[0] < film.crop[2] && film.crop[2] <= film.width && 0 <= film.crop[1] &&
+          film.crop[1] < film.crop[3] && film.crop[3] <= film.height))
+      p.fail("crop", "expected 0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height");
+    film.hasCrop = true;
+  }
+  p.finish();
+}
+
+ShadingMode readShading(const Params& p) {
+  std::string s = p.choice("shading", {"flat", "gouraud", "phong"}, "phong");
+  return s == "flat" ? ShadingMode::Flat : (s == "gouraud" ? ShadingMode::Gouraud : ShadingMode::Phong);
+}
+
+void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& timer) {
+  Params root(json, scene.name, "");
+  if (root.has("lancer")) {
+    int version = root.integer("lancer", kSceneFormatVersion, 1);
+    if (version > kSceneFormatVersion)
+      root.fail("lancer", "the scene has format version " + std::to_string(version) + ", this lancer reads version " +
+                              std::to_string(kSceneFormatVersion));
+  }
+  requireTypes(root, scene);
+  timer.end("plugins");
+
+  if (root.has("film")) readFilm(root.object("film"), scene.film);
+  scene.background = root.color("background", Color(0.f));
+
+  Json defaultIntegrator = Json::object({{"type", "whitted"}});
+  scene.integrator = root.has("integrator")
+                         ? context.create<Integrator>(TypeCategory::Integrator, root.object("integrator"))
+                         : context.create<Integrator>(TypeCategory::Integrator, Params(defaultIntegrator, scene.name, "integrator"));
+  scene.integratorSettings = scene.integrator->settings;
+
+  if (root.has("camera")) {
+    scene.camera = context.create<Camera>(TypeCategory::Camera, root.object("camera"));
+  } else {
+    Json defaults = Json::object({{"type", "perspective"}});
+    scene.camera = context.create<Camera>(TypeCategory::Camera, Params(defaults, scene.name, "camera"));
+  }
+  scene.camera->setResolution(scene.film.width, scene.film.height);
+
+  if (root.has("textures")) {
+    Params table = root.object("textures");
+    for (const std::string& name : table.keys()) {
+      auto texture = context.create<Texture>(TypeCategory::Texture, table.object(name));
+      context.setTexture(name, texture.get());
+      scene.textures.push_back(std::move(texture));
+    }
+  }
+
+  std::map<std::string, const Material*> materials;
+  if (root.has("materials")) {
+    Params table = root.object("materials");
+    for (const std::string& name : table.keys()) {
+      Params mp = table.object(name);
+      auto material = context.create<Material>(TypeCategory::Material, mp);
+      if (material->name.empty()) material->name = name;
+      materials[name] = material.get();
+      scene.materials.push_back(std::move(material));
+    }
+  }
+  const Material* defaultMaterial = nullptr;
+  auto fallbackMaterial = [&]() {
+    if (!defaultMaterial) {
+      Json grey = Json::object({{"type", "phong"}, {"kd", 0.5}, {"name", "(default)"}});
+      auto m = context.create<Material>(TypeCategory::Material, Params(grey, scene.name, "(default material)"));
+      defaultMaterial = m.get();
+      scene.materials.push_back(std::move(m));
+    }
+    return defaultMaterial;
+  };
+
+  scene.embree = std::make_unique<EmbreeScene>();
+  auto attach = [&](SceneObject object) {
+    uint32_t mask = kSecondaryRayMask | (object.visibleToCamera ? kCameraRayMask : 0u) |
+                    (object.castsShadows ? kShadowRayMask : 0u);
+    object.geomId = object.shape->attach(*scene.embree, mask);
+    if (object.geomId != scene.objects.size()) throw Error("internal: Embree geometry ids are not sequential");
+    scene.objects.push_back(std::move(object));
+  };
+
+  if (root.has("objects")) {
+    std::vector<Params> list = root.objects("objects");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Params& op = list[i];
+      SceneObject object;
+      object.name = op.string("name", "objects[" + std::to_string(i) + "]");
+      if (op.has("material")) {
+        std::string m = op.string("material");
+        auto it = materials.find(m);
+        if (it == materials.end()) op.fail("material", "unknown material '" + m + "'");
+        object.material = it->second;
+      } else {
+        object.material = fallbackMaterial();
+      }
+      object.shading = readShading(op);
+      object.visibleToCamera = op.boolean("visible_to_camera", true);
+      object.castsShadows = op.boolean("casts_shadows", true);
+      object.shape = context.create<Shape>(TypeCategory::Shape, op);
+      if (object.shading == ShadingMode::Gouraud && !object.shape->triangleMesh())
+        context.note(object.name + ": " + object.shape->describe() + " has no vertices; shading gouraud falls back to phong");
+      attach(std::move(object));
+    }
+  }
+
+  if (root.has("lights")) {
+    for (const Params& lp : root.objects("lights")) scene.lights.push_back(context.create<Light>(TypeCategory::Light, lp));
+  }
+  // The visible surfaces of area lights, and a light for every emitting object.
+  for (EmitterObject& emitter : context.takeEmitters()) {
+    auto material = std::make_unique<EmitterMaterial>(emitter.radiance, emitter.twoSided);
+    material->name = emitter.name.empty() ? "(area light)" : emitter.name;
+    SceneObject object;
+    object.name = material->name;
+    object.shape = std::move(emitter.shape);
+    object.material = material.get();
+    scene.materials.push_back(std::move(material));
+    attach(std::move(object));
+  }
+  size_t declaredObjects = root.has("objects") ? root.raw("objects").size() : 0;
+  for (size_t i = 0; i < declaredObjects; ++i) {
+    const SceneObject& o = scene.objects[i];
+    if (!isBlack(o.material->emission)) {
+      auto light = std::make_unique<AreaLight>(o.shape.get(), o.material->emission, o.material->twoSided, 1);
+      light->name = o.name;
+      scene.lights.push_back(std::move(light));
+    }
+  }
+  root.finish();
+  scene.plugins = context.pluginTypes();
+  scene.notes = context.notes();
+  timer.end("build");
+
+  scene.embree->commit();
+  timer.end("bvh");
+}
+
+}  // namespace
+
+nlohmann::ordered_json parseJsonText(const std::string& text, const std::string& name) {
+  try {
+    return nlohmann::ordered_json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    size_t line = 1;
+    for (size_t i = 0; i < std::min(text.size(), size_t(e.byte ? e.byte - 1 : 0)); ++i) line += text[i] == '\n';
+    std::string what = e.what();
+    auto pos = what.find("syntax error");
+    throw Error(name + ":" + std::to_string(line) + ": invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  }
+}
+
+void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw Error("--set " + assignment + ": expected KEY=VALUE, e.g. film.width=256");
+  std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  nlohmann::ordered_json value;
+  try {
+    value = nlohmann::ordered_json::parse(text);
+  } catch (const nlohmann::json::parse_error&) {
+    value = text;  // a bare word: a string
+  }
+  nlohmann::ordered_json* node = &json;
+  size_t i = 0;
+  while (i < key.size()) {
+    if (key[i] == '.') ++i;
+    if (key[i] == '[') {
+      size_t close = key.find(']', i);
+      if (close == std::string::npos) throw Error("--set " + assignment + ": unclosed '['");
+      size_t index = std::stoul(key.substr(i + 1, close - i - 1));
+      if (!node->is_array() || index >= node->size())
+        throw Error("--set " + assignment + ": " + key.substr(0, close + 1) + " is not an existing list entry");
+      node = &(*node)[index];
+      i = close + 1;
+    } else {
+      size_t end = key.find_first_of(".[", i);
+      std::string part = key.substr(i, end == std::string::npos ? std::string::npos : end - i);
+      if (!node->is_object()) throw Error("--set " + assignment + ": " + key.substr(0, i) + " is not an object");
+      node = &(*node)[part];
+      i = end == std::string::npos ? key.size() : end;
+    }
+  }
+  *node = value;
+}
+
+std::unique_ptr<Scene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
+                                     const std::filesystem::path& baseDir, const std::vector<std::string>& overrides) {
+  auto scene = std::make_unique<Scene>();
+  scene->name = name;
+  PhaseTimer timer(*scene);
+  for (const std::string& o : overrides) applyOverride(json, o);
+  scene->json = json;
+  scene->hash = fnv1a(json.dump());
+  BuildContext context(name, baseDir);
+  build(scene->json, *scene, context, timer);
+  scene->effects = analyseEffects(*scene);
+  scene->integrator->prepare(*scene);
+  timer.end("analyse");
+  return scene;
+}
+
+std::unique_ptr<Scene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides) {
+  auto start = Clock::now();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open scene file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  auto json = parseJsonText(buffer.str(), path);
+  double parseSeconds = std::chrono::duration<double>(Clock::now() - start).count();
+  std::filesystem::path base = std::filesystem::absolute(path).parent_path();
+  auto scene = loadSceneJson(std::move(json), path, base, overrides);
+  scene->phaseSeconds["parse"] += parseSeconds;
+  scene->phaseOrder.insert(scene->phaseOrder.begin(), "parse");
+  return scene;
+}
+
+}  // namespace lancer

@@ -1,0 +1,28 @@
+// Loading: JSON text -> typed, validated, built Scene, in the stages of DESIGN.md:
+// parse, resolve types (loading only the plugins named), build, analyse effects.
+// Every error is one line naming the file and the JSON path (or file and line).
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/scene/scene.h"
+
+namespace lancer {
+
+// The scene format version this lancer reads.
+constexpr int kSceneFormatVersion = 1;
+
+// overrides: "film.width=256", "objects[1].radius=0.5" (the value is JSON, or a bare string).
+std::unique_ptr<Scene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides = {});
+// A scene given as JSON (from Python): paths inside are relative to baseDir; messages name `name`.
+std::unique_ptr<Scene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
+                                     const std::filesystem::path& baseDir,
+                                     const std::vector<std::string>& overrides = {});
+
+// Parses JSON text; syntax errors read "NAME:LINE: message".
+nlohmann::ordered_json parseJsonText(const std::string& text, const std::string& name);
+void applyOverride(nlohmann::ordered_json& json, const std::string& assignment);
+
+}  // namespace lancer

@@ -1,0 +1,5 @@
+// The textures plugin: procedural and (later) image textures, loaded only by scenes
+// that name one of its types.
+#include "core/plugin/registry.h"
+
+LANCER_PLUGIN()

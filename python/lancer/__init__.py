@@ -1,0 +1,84 @@
+"""lancer: a plugin-based ray tracing engine on Embree, driven from Python.
+
+    import lancer
+    scene = lancer.load("scenes/whitted.json")        # or a dict
+    image = scene.render(spp=4, progress=print)      # float32 H x W x 3, linear Rec.709
+    image.aovs["albedo"], image.aovs["depth"]        # AOVs by name
+    image.report["rays"]["refraction"]               # the render report
+    lancer.write_image(image, "out.png")             # through OIIO (and OCIO for previews)
+"""
+import json
+import os
+
+import numpy as np
+
+from . import _lancer
+from ._lancer import LancerError
+
+__version__ = _lancer.__version__
+__all__ = ["load", "Scene", "Image", "write_image", "LancerError"]
+
+
+class Image(np.ndarray):
+    """A rendered image: a float32 H x W x 3 array with `aovs` and `report` attached."""
+
+    def __new__(cls, rgb, aovs, report):
+        obj = np.asarray(rgb).view(cls)
+        obj.aovs = aovs
+        obj.report = report
+        return obj
+
+    def __array_finalize__(self, obj):
+        self.aovs = getattr(obj, "aovs", {})
+        self.report = getattr(obj, "report", {})
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            return self.aovs[key]
+        return super().__getitem__(key)
+
+
+class Scene:
+    """A loaded, built scene. render() may be called several times."""
+
+    def __init__(self, native):
+        self._native = native
+
+    @property
+    def width(self):
+        return self._native.width
+
+    @property
+    def height(self):
+        return self._native.height
+
+    def info(self):
+        """The scene analysis (effects and why, plugins, load phases) as a dict."""
+        return json.loads(self._native.info())
+
+    def render(self, spp=None, threads=None, progress=None):
+        """Renders and returns an Image. The GIL is released while rendering;
+        KeyboardInterrupt stops the render cleanly. progress(fraction) is called
+        from this thread about every 50 ms."""
+        out = self._native.render(spp=spp or 0, threads=threads or 0, progress=progress)
+        aovs = {k: np.asarray(v) for k, v in out.items() if k not in ("rgb", "report")}
+        return Image(np.asarray(out["rgb"]), aovs, json.loads(out["report"]))
+
+    def write(self, path, preview=""):
+        """Writes the last render (EXR with AOVs, or a PNG/JPEG preview) and its report."""
+        self._native.write(os.fspath(path), os.fspath(preview) if preview else "")
+
+
+def load(scene, base_dir=None, overrides=()):
+    """Loads a scene from a JSON file path or from a dict (paths inside a dict are
+    relative to base_dir, default the working directory). overrides: "film.width=64"..."""
+    overrides = list(overrides)
+    if isinstance(scene, dict):
+        base = os.fspath(base_dir) if base_dir is not None else os.getcwd()
+        return Scene(_lancer.load_json(json.dumps(scene), "<dict>", base, overrides))
+    return Scene(_lancer.load_file(os.fspath(scene), overrides))
+
+
+def write_image(array, path):
+    """Writes an H x W x 3 float array: .exr/.hdr linear, .png/.jpg through the sRGB display."""
+    _lancer.write_image(np.ascontiguousarray(np.asarray(array)[..., :3], dtype=np.float32), os.fspath(path))

@@ -1,0 +1,123 @@
+// _lancer: the compiled half of the Python package. lancer/__init__.py wraps it.
+//
+// Scene.render releases the GIL and renders on a worker thread while the calling
+// thread polls: every 50 ms it takes the GIL back to call the progress callback and
+// to check for signals, so Ctrl-C (KeyboardInterrupt) cancels the render cleanly.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "core/error.h"
+#include "core/image/image_io.h"
+#include "core/render/output.h"
+#include "core/render/report.h"
+#include "core/render/renderer.h"
+#include "core/scene/scene_loader.h"
+
+namespace py = pybind11;
+using namespace lancer;
+
+namespace {
+
+struct PyScene {
+  std::shared_ptr<Scene> scene;
+  std::shared_ptr<RenderResult> last;
+};
+
+py::dict renderScene(PyScene& self, int spp, int threads, py::object progress) {
+  RenderControl control;
+  RenderOptions options{spp, threads};
+  std::exception_ptr failure;
+  std::unique_ptr<RenderResult> result;
+  std::atomic<bool> finished{false};
+  std::shared_ptr<Scene> scene = self.scene;
+  {
+    py::gil_scoped_release release;
+    std::thread worker([&] {
+      try {
+        result = std::make_unique<RenderResult>(render(*scene, options, control));
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      finished = true;
+    });
+    try {
+      while (!finished) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        py::gil_scoped_acquire acquire;
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        if (!progress.is_none()) progress(double(control.pixelsDone) / std::max<int64_t>(1, control.pixelsTotal));
+      }
+    } catch (...) {
+      control.cancel = true;
+      worker.join();
+      throw;
+    }
+    worker.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+  if (!progress.is_none()) progress(1.0);
+  self.last = std::shared_ptr<RenderResult>(std::move(result));
+
+  ImageChannels image = filmImage(*scene, *self.last);
+  size_t nc = image.channelNames.size();
+  auto channels = [&](std::initializer_list<const char*> names) {
+    std::vector<size_t> index;
+    for (const char* n : names)
+      for (size_t c = 0; c < nc; ++c)
+        if (image.channelNames[c] == n) index.push_back(c);
+    std::vector<py::ssize_t> shape{image.height, image.width};
+    if (index.size() > 1) shape.push_back(py::ssize_t(index.size()));
+    py::array_t<float> out(shape);
+    float* dst = out.mutable_data();
+    size_t pixels = size_t(image.width) * image.height;
+    for (size_t p = 0; p < pixels; ++p)
+      for (size_t k = 0; k < index.size(); ++k) dst[p * index.size() + k] = image.pixels[p * nc + index[k]];
+    return out;
+  };
+  py::dict out;
+  out["rgb"] = channels({"R", "G", "B"});
+  out["alpha"] = channels({"A"});
+  for (const std::string& aov : scene->film.aovs) {
+    if (aov == "albedo") out["albedo"] = channels({"albedo.R", "albedo.G", "albedo.B"});
+    if (aov == "normal") out["normal"] = channels({"N.X", "N.Y", "N.Z"});
+    if (aov == "depth") out["depth"] = channels({"Z"});
+  }
+  out["report"] = renderReport(*scene, *self.last).dump();
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_lancer, m) {
+  m.doc() = "lancer's compiled core";
+  m.attr("__version__") = LANCER_VERSION;
+  py::register_exception<Error>(m, "LancerError", PyExc_ValueError);
+
+  py::class_<PyScene>(m, "Scene")
+      .def("render", &renderScene, py::arg("spp") = 0, py::arg("threads") = 0, py::arg("progress") = py::none())
+      .def("info", [](const PyScene& s) { return sceneReport(*s.scene).dump(); })
+      .def("write", [](const PyScene& s, const std::string& image, const std::string& preview) {
+        if (!s.last) throw Error("write: nothing rendered yet");
+        writeOutputs(*s.scene, *s.last, OutputPaths{image, preview, ""});
+      }, py::arg("path"), py::arg("preview") = "")
+      .def_property_readonly("width", [](const PyScene& s) { return s.scene->film.width; })
+      .def_property_readonly("height", [](const PyScene& s) { return s.scene->film.height; })
+      .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; });
+
+  m.def("load_file", [](const std::string& path, const std::vector<std::string>& overrides) {
+    return PyScene{std::shared_ptr<Scene>(loadSceneFile(path, overrides)), nullptr};
+  }, py::arg("path"), py::arg("overrides") = std::vector<std::string>{});
+  m.def("load_json", [](const std::string& text, const std::string& name, const std::string& baseDir,
+                        const std::vector<std::string>& overrides) {
+    return PyScene{std::shared_ptr<Scene>(loadSceneJson(parseJsonText(text, name), name, baseDir, overrides)), nullptr};
+  }, py::arg("text"), py::arg("name"), py::arg("base_dir"), py::arg("overrides") = std::vector<std::string>{});
+  m.def("write_image", [](py::array_t<float, py::array::c_style | py::array::forcecast> array, const std::string& path) {
+    if (array.ndim() != 3 || array.shape(2) != 3) throw Error(path + ": expected an H x W x 3 float array");
+    writeRgbImage(array.data(), int(array.shape(1)), int(array.shape(0)), path);
+  }, py::arg("array"), py::arg("path"));
+}

@@ -1,0 +1,23 @@
+# C++ tests: one Catch2 executable from tests/cpp/*.cpp; Python tests: pytest over
+# tests/python, run by ctest with the venv's interpreter.
+file(GLOB LANCER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/*.cpp)
+add_executable(lancer_tests ${LANCER_TEST_SOURCES})
+target_link_libraries(lancer_tests PRIVATE lancer_core Catch2::Catch2 OpenImageIO::OpenImageIO)
+target_compile_definitions(lancer_tests PRIVATE LANCER_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                LANCER_BINARY_DIR="${CMAKE_BINARY_DIR}")
+include(Catch)
+catch_discover_tests(lancer_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     PROPERTIES ENVIRONMENT "LANCER_TEST_PLUGIN_DIR=${CMAKE_BINARY_DIR}/tests/plugins")
+
+# The minimal test plugin proves the plugin interface: it lives outside plugins/ and
+# is found through LANCER_PLUGIN_PATH. A twin built with a wrong ABI version proves the check.
+lancer_add_plugin(NAME lancer_test_plugin DIR ${CMAKE_BINARY_DIR}/tests/plugins
+  TYPES texture:test_gradient SOURCES plugin/test_plugin.cpp)
+lancer_add_plugin(NAME lancer_test_plugin_bad_abi DIR ${CMAKE_BINARY_DIR}/tests/plugins_bad_abi
+  TYPES texture:test_bad_abi SOURCES plugin/test_plugin.cpp)
+target_compile_definitions(lancer_plugin_lancer_test_plugin_bad_abi PRIVATE LANCER_TEST_WRONG_ABI=1)
+
+set(LANCER_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
+add_test(NAME pytest COMMAND ${LANCER_VENV_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(pytest PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  ENVIRONMENT "LANCER_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_BINARY_DIR}/python")
