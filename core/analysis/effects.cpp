@@ -1,5 +1,7 @@
 #include "core/analysis/effects.h"
 
+#include "core/integrators/integrator.h"
+
 #include <set>
 #include <sstream>
 
@@ -31,9 +33,11 @@ std::string lightLabel(const Light& light, size_t index) {
 
 Effects analyseEffects(const Scene& scene) {
   Effects e;
-  bool secondary = scene.integratorSettings.maxDepth >= 2;
-  std::string depthNote = "max_depth " + std::to_string(scene.integratorSettings.maxDepth) +
-                          " leaves no segment after the camera ray";
+  bool lighting = scene.integrator->usesLighting();
+  bool secondary = lighting && scene.integratorSettings.maxDepth >= 2;
+  std::string depthNote = lighting ? "max_depth " + std::to_string(scene.integratorSettings.maxDepth) +
+                                         " leaves no segment after the camera ray"
+                                   : "the '" + scene.integratorSettings.type + "' integrator traces camera rays only";
 
   // The materials that objects actually use: a material nobody uses calls for nothing.
   std::set<const Material*> used;
@@ -61,7 +65,7 @@ Effects analyseEffects(const Scene& scene) {
     std::string why;
     if (light.isAmbient()) {
       why = "an ambient light is unshadowed by definition";
-      e.ambient = true;
+      e.ambient = lighting;
     } else if (!secondary) {
       why = depthNote + " (no direct lighting)";
     } else if (!light.shadows) {

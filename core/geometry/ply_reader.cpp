@@ -278,9 +278,8 @@ class PlyParser {
         do {
           if (!nextLine(b, e)) {
             // line_ is now the file's last line: a final line break does not start another.
-            fail(name_, line_, "unexpected end of file in element " + quoted(el.name) +
-                                        " (read " + std::to_string(i) + " of " +
-                                        std::to_string(el.count) + ")");
+            fail(name_, line_, "unexpected end of file in element " + quoted(el.name) + " (read " +
+                                   std::to_string(i) + " of " + std::to_string(el.count) + ")");
           }
         } while (trimmed(b, e).empty());
         for (size_t j = 0; j < el.props.size(); ++j) {

@@ -34,6 +34,9 @@ struct CameraSample {
 class Integrator {
  public:
   virtual ~Integrator() = default;
+  // False for integrators that trace camera rays only: the analysis then calls for
+  // no lighting effect at all.
+  virtual bool usesLighting() const { return true; }
   // Called once before rendering, with the scene fully built and analysed.
   virtual void prepare(const Scene&) {}
   virtual CameraSample trace(const Scene& scene, const Ray& cameraRay, SampleStream& samples,
