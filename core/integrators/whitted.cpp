@@ -16,25 +16,13 @@
 #include "core/geometry/triangle_mesh.h"
 #include "core/integrators/integrator.h"
 #include "core/math/float_error.h"
+#include "core/math/optics.h"
 #include "core/plugin/registry.h"
 #include "core/scene/build_context.h"
 
 namespace lancer {
 
 namespace {
-
-// Snell-Descartes: sin(theta_t) = eta sin(theta_i), eta = n_incident / n_transmitted.
-// n faces wo. Returns false under total internal reflection.
-bool refractDirection(const Vec3f& wo, const Vec3f& n, float eta, Vec3f& wt) {
-  float cosI = dot(n, wo);
-  float sin2T = eta * eta * std::max(0.0f, 1 - cosI * cosI);
-  if (sin2T >= 1) return false;
-  float cosT = std::sqrt(1 - sin2T);
-  wt = -wo * eta + n * (eta * cosI - cosT);
-  return true;
-}
-
-Vec3f reflectDirection(const Vec3f& wo, const Vec3f& n) { return n * (2 * dot(n, wo)) - wo; }
 
 class WhittedIntegrator final : public Integrator {
  public:

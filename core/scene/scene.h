@@ -67,6 +67,11 @@ struct Effects {
 };
 
 struct Scene {
+  Scene();
+  ~Scene();  // out of line: Integrator is incomplete here
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
   std::string name;        // the file as named on the command line, or "<dict>"
   std::string hash;        // of the canonical JSON, for image metadata
   nlohmann::ordered_json json;  // the scene as loaded (after --set overrides)

@@ -1,0 +1,466 @@
+// primary_rays: how close the engine's camera-ray path comes to bare Embree.
+//
+// One run, three timed kernels over the same ~1M-triangle mesh, the same RTCScene and
+// the same camera rays (1024x1024, 1 spp, box-filter jitter), each on N threads in the
+// renderer's own tiling (16x16 tiles, tbb::parallel_for grain 1 inside a task_arena of
+// N threads under a global_control of N):
+//
+//   engine      lancer::render() with the "aov" integrator (camera rays and first-hit
+//               data: albedo, normal, depth), timed by the renderer itself
+//               (RenderResult::seconds: the tile loop, not the film allocation).
+//   bare        per pixel: the same SampleStream draws, the same Camera::generateRay,
+//               then rtcIntersect1 on scene.embree->handle(); geomID, primID and t are
+//               stored per pixel. This is the fair baseline: it makes the same rays.
+//   precomputed rtcIntersect1 alone over the same rays, generated into an array before
+//               timing (a ceiling: Embree's traversal and nothing else).
+//
+// The mesh is generated in memory (a displaced UV sphere), written as a binary PLY to
+// /tmp and loaded through lancer's own scene path (loadSceneJson with a mesh "file"),
+// so the engine runs exactly as it does for a scene file. The PLY is removed after the
+// load. Checks: the engine's hit mask (alpha) and depth against bare Embree's, and, in a
+// separate untimed render with an integrator that writes the engine's own hit ids, the
+// geomID/primID of every pixel.
+//
+// Prints a table and, as its last line, one JSON object.
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/film/film.h"
+#include "core/integrators/integrator.h"
+#include "core/render/renderer.h"
+#include "core/sampling/sample_stream.h"
+#include "core/scene/scene_loader.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using lancer::Vec2f;
+using lancer::Vec3f;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+struct Options {
+  int threads = 2;
+  int runs = 5;
+  int width = 1024, height = 1024;
+  int segments = 708;  // 2 * 708 * 707 = 1,001,112 triangles
+  std::string only;    // "" (all), "engine", "bare", "precomputed": for profiling one kernel
+};
+
+[[noreturn]] void usage(const char* argv0) {
+  std::fprintf(stderr,
+               "usage: %s [--threads N (2)] [--runs N (5)] [--resolution N (1024)] [--segments N (708)]\n"
+               "          [--only engine|bare|precomputed]\n",
+               argv0);
+  std::exit(2);
+}
+
+Options parseOptions(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage(argv[0]);
+      return argv[++i];
+    };
+    auto positive = [&]() {
+      int v = std::atoi(value().c_str());
+      if (v <= 0) usage(argv[0]);
+      return v;
+    };
+    if (a == "--threads") o.threads = positive();
+    else if (a == "--runs") o.runs = positive();
+    else if (a == "--resolution") o.width = o.height = positive();
+    else if (a == "--segments") o.segments = std::max(3, positive());
+    else if (a == "--only") o.only = value();
+    else usage(argv[0]);
+  }
+  if (!o.only.empty() && o.only != "engine" && o.only != "bare" && o.only != "precomputed") usage(argv[0]);
+  return o;
+}
+
+// ---- the mesh --------------------------------------------------------------------
+
+// A UV sphere of radius ~1 with S segments in longitude and latitude (S-1 rings plus two
+// poles, fans at the poles): 2 S (S-1) triangles, S (S-1) + 2 vertices. The radius is
+// displaced by a few sine bumps so that the surface is neither flat nor regular.
+struct Mesh {
+  std::vector<Vec3f> positions;
+  std::vector<uint32_t> indices;
+};
+
+Mesh bumpySphere(int S) {
+  Mesh m;
+  auto radius = [](double theta, double phi) {
+    return 1.0 + 0.06 * std::sin(7 * theta) * std::sin(9 * phi) + 0.03 * std::sin(19 * theta + 1) * std::sin(23 * phi + 2) +
+           0.01 * std::sin(61 * theta + 3) * std::sin(57 * phi + 1);
+  };
+  m.positions.push_back({0, float(radius(0, 0)), 0});  // north pole
+  for (int i = 1; i < S; ++i) {
+    double theta = M_PI * i / S;
+    for (int j = 0; j < S; ++j) {
+      double phi = 2 * M_PI * j / S, r = radius(theta, phi);
+      m.positions.push_back(
+          {float(r * std::sin(theta) * std::cos(phi)), float(r * std::cos(theta)), float(r * std::sin(theta) * std::sin(phi))});
+    }
+  }
+  m.positions.push_back({0, float(-radius(M_PI, 0)), 0});  // south pole
+  uint32_t south = uint32_t(m.positions.size() - 1);
+  auto ring = [S](int i, int j) { return uint32_t(1 + (i - 1) * S + (j % S)); };
+  auto tri = [&](uint32_t a, uint32_t b, uint32_t c) {
+    // Outward winding (right-hand rule), whatever the parameterisation's orientation.
+    const Vec3f &pa = m.positions[a], &pb = m.positions[b], &pc = m.positions[c];
+    if (lancer::dot(lancer::cross(pb - pa, pc - pa), pa + pb + pc) < 0) std::swap(b, c);
+    m.indices.insert(m.indices.end(), {a, b, c});
+  };
+  for (int j = 0; j < S; ++j) tri(0, ring(1, j), ring(1, j + 1));
+  for (int i = 1; i + 1 < S; ++i)
+    for (int j = 0; j < S; ++j) {
+      tri(ring(i, j), ring(i + 1, j), ring(i + 1, j + 1));
+      tri(ring(i, j), ring(i + 1, j + 1), ring(i, j + 1));
+    }
+  for (int j = 0; j < S; ++j) tri(south, ring(S - 1, j + 1), ring(S - 1, j));
+  return m;
+}
+
+void writeBinaryPly(const std::string& path, const Mesh& m) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw lancer::Error(path + ": cannot write");
+  out << "ply\nformat binary_little_endian 1.0\ncomment lancer primary_rays benchmark mesh\n"
+      << "element vertex " << m.positions.size() << "\nproperty float x\nproperty float y\nproperty float z\n"
+      << "element face " << m.indices.size() / 3 << "\nproperty list uchar uint vertex_indices\nend_header\n";
+  out.write(reinterpret_cast<const char*>(m.positions.data()), std::streamsize(m.positions.size() * sizeof(Vec3f)));
+  std::vector<char> faces(m.indices.size() / 3 * 13);
+  for (size_t t = 0; t < m.indices.size() / 3; ++t) {
+    faces[13 * t] = 3;
+    std::memcpy(&faces[13 * t + 1], &m.indices[3 * t], 12);  // x86-64: little-endian already
+  }
+  out.write(faces.data(), std::streamsize(faces.size()));
+  if (!out) throw lancer::Error(path + ": write failed");
+}
+
+// ---- the verification integrator --------------------------------------------------
+
+// Like "aov" but writes the engine's own hit record: radiance = (geomId, primId, t),
+// exact in float for ids below 2^24. Used once, untimed, to compare hit ids per pixel.
+class HitIdIntegrator final : public lancer::Integrator {
+ public:
+  bool usesLighting() const override { return false; }
+  lancer::CameraSample trace(const lancer::Scene& scene, const lancer::Ray& ray, lancer::SampleStream&,
+                             lancer::RayCounters& counters) const override {
+    lancer::CameraSample out;
+    ++counters.camera;
+    lancer::RayHit rh;
+    if (!lancer::isValidRay(ray) || !scene.embree->intersect(ray, rh)) return out;
+    out.alpha = 1;
+    out.radiance = lancer::Color(float(rh.geomId), float(rh.primId), rh.t);
+    return out;
+  }
+};
+
+// ---- the bare Embree kernels ------------------------------------------------------
+
+struct BareHit {
+  uint32_t geomId, primId;
+  float t;
+};
+
+// The renderer's tiling: 16x16 tiles, one tile per task, in a task_arena of `threads`
+// under a global_control of `threads` (both created inside the timed region, as in
+// render()). `pixel(x, y, context)` does one pixel.
+template <typename PixelFn>
+double tiled(const lancer::FilmSettings& fs, int threads, PixelFn&& pixel) {
+  constexpr int kTile = 16;
+  int tilesX = (fs.width + kTile - 1) / kTile, tilesY = (fs.height + kTile - 1) / kTile;
+  auto start = Clock::now();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& range) {
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      for (int tile = range.begin(); tile != range.end(); ++tile) {
+        int tx = (tile % tilesX) * kTile, ty = (tile / tilesX) * kTile;
+        int txEnd = std::min(tx + kTile, fs.width), tyEnd = std::min(ty + kTile, fs.height);
+        for (int y = ty; y < tyEnd; ++y)
+          for (int x = tx; x < txEnd; ++x) pixel(x, y, context);
+      }
+    });
+  });
+  return secondsSince(start);
+}
+
+// Exactly the renderer's ray for sample 0 of pixel (x, y).
+inline lancer::Ray cameraRay(const lancer::Scene& scene, int x, int y) {
+  const lancer::FilmSettings& fs = scene.film;
+  lancer::SampleStream samples(fs.seed, uint64_t(y) * fs.width + x, 0u);
+  Vec2f offset = fs.jitter ? lancer::sampleFilter(fs.filter, samples) : Vec2f(0, 0);
+  Vec2f lens = samples.next2D();
+  return scene.camera->generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
+}
+
+inline void toRTCRay(const lancer::Ray& r, RTCRay& out) {
+  out.org_x = r.origin.x, out.org_y = r.origin.y, out.org_z = r.origin.z;
+  out.dir_x = r.direction.x, out.dir_y = r.direction.y, out.dir_z = r.direction.z;
+  out.tnear = r.tMin, out.tfar = r.tMax, out.time = 0;
+  out.mask = r.mask, out.id = 0, out.flags = 0;
+}
+
+inline void intersectInto(RTCScene handle, RTCIntersectContext& context, const RTCRay& ray, BareHit& out) {
+  RTCRayHit rh;
+  rh.ray = ray;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(handle, &context, &rh);
+  out = {rh.hit.geomID, rh.hit.primID, rh.ray.tfar};
+}
+
+double bareGenerate(const lancer::Scene& scene, int threads, std::vector<BareHit>& hits) {
+  RTCScene handle = scene.embree->handle();
+  int width = scene.film.width;
+  return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext& context) {
+    RTCRay ray;
+    toRTCRay(cameraRay(scene, x, y), ray);
+    intersectInto(handle, context, ray, hits[size_t(y) * width + x]);
+  });
+}
+
+double barePrecomputed(const lancer::Scene& scene, int threads, const std::vector<RTCRay>& rays,
+                       std::vector<BareHit>& hits) {
+  RTCScene handle = scene.embree->handle();
+  int width = scene.film.width;
+  return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext& context) {
+    size_t i = size_t(y) * width + x;
+    intersectInto(handle, context, rays[i], hits[i]);
+  });
+}
+
+// ---- statistics and output ----------------------------------------------------------
+
+struct Stats {
+  double median = 0, min = 0, max = 0;
+};
+
+Stats stats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  Stats s;
+  if (v.empty()) return s;
+  size_t n = v.size();
+  s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  s.min = v.front();
+  s.max = v.back();
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  Options opt = parseOptions(argc, argv);
+  const uint64_t rays = uint64_t(opt.width) * opt.height;  // 1 spp
+
+  // ---- scene: generate, write a temporary PLY, load through lancer's scene path ----
+  auto t0 = Clock::now();
+  Mesh mesh = bumpySphere(opt.segments);
+  size_t triangles = mesh.indices.size() / 3, vertices = mesh.positions.size();
+  std::string plyPath = "/tmp/lancer_bench_primary_rays_" + std::to_string(getpid()) + ".ply";
+  writeBinaryPly(plyPath, mesh);
+  mesh = {};
+  double generateSeconds = secondsSince(t0);
+
+  nlohmann::ordered_json json = {
+      {"lancer", 1},
+      {"film", {{"width", opt.width}, {"height", opt.height}, {"spp", 1}, {"seed", 0}, {"filter", "box"},
+                {"jitter", true}, {"aovs", {"albedo"}}}},
+      {"camera", {{"type", "perspective"}, {"position", {0.0, 0.4, 3.2}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}},
+                  {"fov", 40}}},
+      {"integrator", {{"type", "aov"}}},
+      {"materials", {{"clay", {{"type", "phong"}, {"kd", {0.7, 0.6, 0.5}}, {"ks", 0.0}}}}},
+      {"objects", {{{"type", "mesh"}, {"name", "bumpy sphere"}, {"file", plyPath}, {"material", "clay"}}}}};
+  t0 = Clock::now();
+  std::unique_ptr<lancer::Scene> scene;
+  try {
+    scene = lancer::loadSceneJson(json, "<primary_rays>", "/tmp");
+  } catch (...) {
+    std::filesystem::remove(plyPath);
+    throw;
+  }
+  std::filesystem::remove(plyPath);
+  double loadSeconds = secondsSince(t0);
+  double bvhSeconds = scene->phaseSeconds.count("bvh") ? scene->phaseSeconds.at("bvh") : 0.0;
+  const lancer::FilmSettings& fs = scene->film;
+
+  // ---- the three kernels: one warm-up each, then `runs` rounds, interleaved ----
+  std::vector<RTCRay> precomputedRays(rays);
+  tbb::parallel_for(0, opt.height, [&](int y) {
+    for (int x = 0; x < opt.width; ++x) toRTCRay(cameraRay(*scene, x, y), precomputedRays[size_t(y) * opt.width + x]);
+  });
+  std::vector<BareHit> bareHits(rays), precomputedHits(rays);
+
+  lancer::RenderOptions renderOptions{1, opt.threads};
+  auto engineRun = [&](double& wall) {
+    lancer::RenderControl control;
+    auto start = Clock::now();
+    lancer::RenderResult r = lancer::render(*scene, renderOptions, control);
+    wall = secondsSince(start);
+    return r;
+  };
+
+  bool runEngine = opt.only.empty() || opt.only == "engine";
+  bool runBare = opt.only.empty() || opt.only == "bare";
+  bool runPre = opt.only.empty() || opt.only == "precomputed";
+  std::vector<double> engineT, engineWallT, bareT, preT;
+  std::unique_ptr<lancer::RenderResult> lastRender;
+  double wall = 0;
+  if (runEngine) engineRun(wall);
+  if (runBare) bareGenerate(*scene, opt.threads, bareHits);
+  if (runPre) barePrecomputed(*scene, opt.threads, precomputedRays, precomputedHits);
+  for (int run = 0; run < opt.runs; ++run) {
+    if (runEngine) {
+      lastRender.reset();
+      lastRender = std::make_unique<lancer::RenderResult>(engineRun(wall));
+      engineT.push_back(lastRender->seconds);
+      engineWallT.push_back(wall);
+    }
+    if (runBare) bareT.push_back(bareGenerate(*scene, opt.threads, bareHits));
+    if (runPre) preT.push_back(barePrecomputed(*scene, opt.threads, precomputedRays, precomputedHits));
+  }
+
+  // ---- checks ----
+  auto hitCount = [&](const std::vector<BareHit>& h) {
+    return uint64_t(std::count_if(h.begin(), h.end(), [](const BareHit& b) { return b.geomId != RTC_INVALID_GEOMETRY_ID; }));
+  };
+  int64_t engineHits = -1, maskMismatches = -1, depthMismatches = -1, idMismatches = -1, preMismatches = -1;
+  double maxDepthRelError = 0;
+  if (runBare) {
+    const Vec3f forward = scene->camera->forward();
+    if (runEngine) {
+      // The timed render's own output: alpha (hit mask) and depth, against bare Embree.
+      lancer::ImageChannels img = lastRender->film.resolve(1, {"depth"});  // R,G,B,A,Z
+      engineHits = maskMismatches = depthMismatches = 0;
+      for (size_t i = 0; i < rays; ++i) {
+        bool engineHit = img.pixels[5 * i + 3] > 0, bareHit = bareHits[i].geomId != RTC_INVALID_GEOMETRY_ID;
+        engineHits += engineHit;
+        if (engineHit != bareHit) { ++maskMismatches; continue; }
+        if (!bareHit) continue;
+        const RTCRay& r = precomputedRays[i];
+        float bareDepth = bareHits[i].t * lancer::dot(Vec3f(r.dir_x, r.dir_y, r.dir_z), forward);
+        double rel = std::abs(double(img.pixels[5 * i + 4]) - bareDepth) / std::max(1e-6, double(std::abs(bareDepth)));
+        maxDepthRelError = std::max(maxDepthRelError, rel);
+        if (rel > 1e-4) ++depthMismatches;
+      }
+      // An untimed render whose integrator writes the engine's hit ids: geomID/primID per pixel.
+      std::unique_ptr<lancer::Integrator> aov = std::move(scene->integrator);
+      scene->integrator = std::make_unique<HitIdIntegrator>();
+      lancer::RenderControl control;
+      lancer::RenderResult ids = lancer::render(*scene, renderOptions, control);
+      scene->integrator = std::move(aov);
+      lancer::ImageChannels idImg = ids.film.resolve(1, {});  // R,G,B,A
+      idMismatches = 0;
+      for (size_t i = 0; i < rays; ++i) {
+        const float* p = &idImg.pixels[4 * i];
+        bool hit = p[3] > 0;
+        uint32_t g = hit ? uint32_t(p[0]) : RTC_INVALID_GEOMETRY_ID, prim = hit ? uint32_t(p[1]) : 0;
+        const BareHit& b = bareHits[i];
+        if (g != b.geomId || (hit && prim != b.primId)) ++idMismatches;
+      }
+    }
+    if (runPre) {
+      preMismatches = 0;
+      for (size_t i = 0; i < rays; ++i)
+        if (bareHits[i].geomId != precomputedHits[i].geomId ||
+            (bareHits[i].geomId != RTC_INVALID_GEOMETRY_ID && bareHits[i].primId != precomputedHits[i].primId))
+          ++preMismatches;
+    }
+  }
+
+  // ---- report ----
+  Stats eng = stats(engineT), engWall = stats(engineWallT), bare = stats(bareT), pre = stats(preT);
+  auto mrays = [&](double s) { return s > 0 ? double(rays) / s / 1e6 : 0.0; };
+  double ratioBare = bare.median > 0 && eng.median > 0 ? bare.median / eng.median : 0;
+  double ratioPre = pre.median > 0 && eng.median > 0 ? pre.median / eng.median : 0;
+  double ratioBarePre = pre.median > 0 && bare.median > 0 ? pre.median / bare.median : 0;
+
+  std::printf("primary_rays: %dx%d, 1 spp, box-filter jitter, %d threads, %zu triangles (%zu vertices), median of %d runs after 1 warm-up\n",
+              opt.width, opt.height, opt.threads, triangles, vertices, opt.runs);
+  std::printf("scene: generate + write PLY %.2f s, loadSceneJson %.2f s (BVH %.2f s)\n", generateSeconds, loadSeconds, bvhSeconds);
+  std::printf("\n%-44s %9s %9s %9s %10s\n", "kernel", "median s", "min s", "max s", "Mrays/s");
+  auto row = [&](const char* name, const Stats& s) {
+    if (s.median > 0)
+      std::printf("%-44s %9.4f %9.4f %9.4f %10.2f\n", name, s.median, s.min, s.max, mrays(s.median));
+  };
+  row("engine: render(), aov integrator", eng);
+  row("  (wall time of the render() call)", engWall);
+  row("bare: same ray generation + rtcIntersect1", bare);
+  row("bare: rtcIntersect1 over precomputed rays", pre);
+  std::printf("\n");
+  if (ratioBare > 0) std::printf("ratio engine / bare (generate + intersect): %.3f   (target >= 0.8)\n", ratioBare);
+  if (ratioPre > 0) std::printf("ratio engine / bare (precomputed rays):     %.3f\n", ratioPre);
+  if (ratioBarePre > 0) std::printf("ratio bare generate / precomputed:          %.3f\n", ratioBarePre);
+  std::printf("\nhit pixels: bare %llu", (unsigned long long)hitCount(bareHits));
+  if (runEngine && runBare) std::printf(", engine %lld", (long long)engineHits);
+  std::printf(" of %llu\n", (unsigned long long)rays);
+  if (runEngine && runBare) {
+    std::printf("engine vs bare: hit-mask mismatches %lld, geomID/primID mismatches %lld, depth mismatches (rel > 1e-4) %lld (max rel %.2g)\n",
+                (long long)maskMismatches, (long long)idMismatches, (long long)depthMismatches, maxDepthRelError);
+  }
+  if (runPre && runBare) std::printf("bare vs precomputed: geomID/primID mismatches %lld\n", (long long)preMismatches);
+
+  auto figures = [](const Stats& s) { return nlohmann::ordered_json{{"median_s", s.median}, {"min_s", s.min}, {"max_s", s.max}}; };
+  nlohmann::ordered_json out = {{"benchmark", "primary_rays"},
+                                {"width", opt.width},
+                                {"height", opt.height},
+                                {"spp", 1},
+                                {"threads", opt.threads},
+                                {"runs", opt.runs},
+                                {"triangles", triangles},
+                                {"rays", rays},
+                                {"bvh_s", bvhSeconds}};
+  if (runEngine) {
+    out["engine"] = figures(eng);
+    out["engine"]["mrays_per_s"] = mrays(eng.median);
+    out["engine"]["wall_median_s"] = engWall.median;
+  }
+  if (runBare) {
+    out["bare"] = figures(bare);
+    out["bare"]["mrays_per_s"] = mrays(bare.median);
+  }
+  if (runPre) {
+    out["bare_precomputed"] = figures(pre);
+    out["bare_precomputed"]["mrays_per_s"] = mrays(pre.median);
+  }
+  if (ratioBare > 0) out["ratio_engine_over_bare"] = ratioBare;
+  if (ratioPre > 0) out["ratio_engine_over_precomputed"] = ratioPre;
+  if (runBare) out["hit_pixels_bare"] = hitCount(bareHits);
+  if (runEngine && runBare) {
+    out["hit_pixels_engine"] = engineHits;
+    out["hit_mask_mismatches"] = maskMismatches;
+    out["id_mismatches"] = idMismatches;
+    out["depth_mismatches"] = depthMismatches;
+  }
+  if (runPre && runBare) out["precomputed_id_mismatches"] = preMismatches;
+  std::printf("%s\n", out.dump().c_str());
+  return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "primary_rays: %s\n", e.what());
+  return 1;
+}

@@ -1,0 +1,10 @@
+#include "core/scene/scene.h"
+
+#include "core/integrators/integrator.h"
+
+namespace lancer {
+
+Scene::Scene() = default;
+Scene::~Scene() = default;
+
+}  // namespace lancer
