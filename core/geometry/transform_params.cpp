@@ -11,19 +11,23 @@ Transform readTransform(const Params& params, const std::string& key) {
   if (!params.raw(key).is_array()) params.fail(key, "expected a list of transform steps, got " + describeJson(params.raw(key)));
   for (const Params& step : params.objects(key)) {
     std::vector<std::string> keys = step.keys();
-    if (keys.size() != 1)
-      step.fail("", "expected one of {\"scale\"}, {\"rotate\"}, {\"translate\"}, {\"matrix\"} per step");
+    if (keys.size() != 1) {
+      std::string got;
+      for (const std::string& k : keys) got += (got.empty() ? "" : ", ") + ("'" + k + "'");
+      step.fail("", "expected one of {\"scale\"}, {\"rotate\"}, {\"translate\"}, {\"matrix\"} per step, got " +
+                        (keys.empty() ? std::string("an empty step") : "the keys " + got));
+    }
     const std::string& kind = keys[0];
     Transform t;
     if (kind == "scale") {
       const Json& v = step.raw("scale");
       if (v.is_number()) {
         double s = step.number("scale");
-        if (s == 0) step.fail("scale", "scale must not be zero");
+        if (s == 0) step.fail("scale", "expected a non-zero scale, got " + describeJson(v));
         t = Transform::scale({s, s, s});
       } else {
         Vec3d s(step.vec3("scale"));
-        if (s.x == 0 || s.y == 0 || s.z == 0) step.fail("scale", "scale must not be zero");
+        if (s.x == 0 || s.y == 0 || s.z == 0) step.fail("scale", "expected a non-zero scale, got " + describeJson(v));
         t = Transform::scale(s);
       }
     } else if (kind == "rotate") {

@@ -10,7 +10,18 @@ std::filesystem::path BuildContext::resolveFile(const Params& params, const std:
   std::filesystem::path path = name;
   if (path.is_relative()) path = baseDir_ / path;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) params.fail(key, "file not found: " + path.string());
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    // Named as the user would type it: relative to the working directory when it lies
+    // below it (so "scene.json: objects[0].file: file not found: meshes/bunny.obj"),
+    // otherwise absolute.
+    std::filesystem::path shown = path.lexically_normal();
+    std::filesystem::path cwd = std::filesystem::current_path(ec);
+    if (!ec && shown.is_absolute()) {
+      std::filesystem::path rel = shown.lexically_relative(cwd);
+      if (!rel.empty() && *rel.begin() != "..") shown = rel;
+    }
+    params.fail(key, "file not found: " + shown.string());
+  }
   return path;
 }
 

@@ -1,6 +1,7 @@
 #include "core/scene/scene_loader.h"
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -77,6 +78,11 @@ void readFilm(const Params& p, FilmSettings& film) {
   film.height = p.integer("height", 512, 1);
   film.spp = p.integer("spp", 16, 1);
   film.seed = uint64_t(p.integer("seed", 0, 0));
+  // A guard against typos like 100000 x 100000, which would only fail as bad_alloc.
+  constexpr int64_t kMaxPixels = int64_t(16384) * 16384;
+  if (int64_t(film.width) * film.height > kMaxPixels)
+    p.fail("", "expected at most " + std::to_string(kMaxPixels) + " pixels (16384 x 16384), got " +
+                   std::to_string(film.width) + " x " + std::to_string(film.height));
   film.filter = p.choice("filter", {"box", "gaussian"}, "box") == "gaussian" ? PixelFilter::Gaussian : PixelFilter::Box;
   film.jitter = p.boolean("jitter", true);
   film.view = p.choice("view", {"standard", "raw"}, "standard");
@@ -95,11 +101,16 @@ void readFilm(const Params& p, FilmSettings& film) {
   }
   if (p.has("crop")) {
     std::vector<double> c = p.numbers("crop");
-    if (c.size() != 4) p.fail("crop", "expected [x0, y0, x1, y1]");
-    for (int i = 0; i < 4; ++i) film.crop[i] = int(c[i]);
+    std::string got = ", got " + describeJson(p.raw("crop"));
+    if (c.size() != 4) p.fail("crop", "expected four integers [x0, y0, x1, y1]" + got);
+    for (int i = 0; i < 4; ++i) {
+      if (c[i] != std::floor(c[i]) || std::abs(c[i]) > 1e9) p.fail("crop", "expected four integers [x0, y0, x1, y1]" + got);
+      film.crop[i] = int(c[i]);
+    }
     if (!(0 <= film.crop[0] && film.crop[0] < film.crop[2] && film.crop[2] <= film.width && 0 <= film.crop[1] &&
           film.crop[1] < film.crop[3] && film.crop[3] <= film.height))
-      p.fail("crop", "expected 0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height");
+      p.fail("crop", "expected 0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height (" + std::to_string(film.width) +
+                         " x " + std::to_string(film.height) + ")" + got);
     film.hasCrop = true;
   }
   p.finish();
