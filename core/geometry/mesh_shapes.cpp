@@ -76,7 +76,9 @@ std::unique_ptr<Shape> makeQuad(const Params& params, BuildContext&) {
 
 std::unique_ptr<Shape> makeBox(const Params& params, BuildContext&) {
   Vec3f lo = params.vec3("min"), hi = params.vec3("max");
-  if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z)) params.fail("max", "expected max > min on every axis, got min " + describeJson(params.raw("min")) + " and max " + describeJson(params.raw("max")));
+  if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
+    params.fail("max", "expected max > min on every axis, got min " + describeJson(params.raw("min")) + " and max " +
+                           describeJson(params.raw("max")));
   Vec3f s = hi - lo;
   Vec3f x{s.x, 0, 0}, y{0, s.y, 0}, z{0, 0, s.z};
   MeshData mesh;

@@ -31,7 +31,8 @@ nlohmann::ordered_json sceneReport(const Scene& scene) {
                    {"aovs", f.aovs},
                    {"integrator", scene.integratorSettings.type},
                    {"max_depth", scene.integratorSettings.maxDepth},
-                   {"min_contribution", scene.integratorSettings.minContribution}};
+                   {"min_contribution", scene.integratorSettings.minContribution},
+                   {"accelerator", scene.robustTriangles ? "embree (robust)" : "embree"}};
   r["objects"] = scene.objects.size();
   r["lights"] = scene.lights.size();
   auto& effects = r["effects"] = nlohmann::ordered_json::array();

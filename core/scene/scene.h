@@ -85,6 +85,7 @@ struct Scene {
   FilmSettings film;
   IntegratorSettings integratorSettings;
   Color background;
+  bool robustTriangles = false;  // accelerator.robust
   Effects effects;
   std::map<std::string, std::set<std::string>> plugins;  // plugin -> types used
   std::vector<std::string> notes;

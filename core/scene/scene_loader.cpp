@@ -180,7 +180,17 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
     return defaultMaterial;
   };
 
-  scene.embree = std::make_unique<EmbreeScene>();
+  // "accelerator": {"type": "embree", "robust": false}. robust selects Embree's
+  // RTC_SCENE_FLAG_ROBUST (closer to watertight along shared edges, somewhat slower).
+  bool robust = false;
+  if (root.has("accelerator")) {
+    Params ap = root.object("accelerator");
+    ap.choice("type", {"embree"}, "embree");
+    robust = ap.boolean("robust", false);
+    ap.finish();
+  }
+  scene.robustTriangles = robust;
+  scene.embree = std::make_unique<EmbreeScene>(robust);
   auto attach = [&](SceneObject object) {
     uint32_t mask = kSecondaryRayMask | (object.visibleToCamera ? kCameraRayMask : 0u) |
                     (object.castsShadows ? kShadowRayMask : 0u);
@@ -285,7 +295,8 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
     } else {
       size_t end = key.find_first_of(".[", i);
       std::string part = key.substr(i, end == std::string::npos ? std::string::npos : end - i);
-      if (!node->is_object()) throw Error("--set " + assignment + ": " + key.substr(0, i) + " is not an object");
+      if (node->is_null()) *node = nlohmann::ordered_json::object();  // a key the scene does not have yet
+      if (!node->is_object()) throw Error("--set " + assignment + ": " + key.substr(0, i - 1) + " is not an object");
       node = &(*node)[part];
       i = end == std::string::npos ? key.size() : end;
     }

@@ -8,6 +8,7 @@
     lancer.write_image(image, "out.png")             # through OIIO (and OCIO for previews)
 """
 import json
+import math
 import os
 
 import numpy as np
@@ -69,13 +70,53 @@ class Scene:
         self._native.write(os.fspath(path), os.fspath(preview) if preview else "")
 
 
+# A dict may hold float('nan') and float('inf'), which JSON cannot. Each is replaced by
+# a marker, a one-element list of a string that fits no scene key, before the dict goes
+# to the core as JSON text, so that the core's own checks report it with the key's JSON
+# path and what the key expects ("expected a positive number, got ["?NaN"]"); the marker
+# is then written back as NaN, Infinity or -Infinity.
+_MARKERS = {"NaN": "?NaN", "Infinity": "?Inf", "-Infinity": "?-Inf"}
+
+
+def _replace_nonfinite(value, path, found):
+    """A copy of value with each non-finite float replaced by its marker; the JSON path
+    ("objects[0].radius") and the name of each are appended to found."""
+    if isinstance(value, float) and not math.isfinite(value):
+        token = "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
+        found.append((path or "(root)", token))
+        return [_MARKERS[token]]
+    if isinstance(value, dict):
+        return {k: _replace_nonfinite(v, f"{path}.{k}" if path else str(k), found) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_replace_nonfinite(v, f"{path}[{i}]", found) for i, v in enumerate(value)]
+    return value
+
+
+def _load_dict(scene, name, base, overrides):
+    found = []
+    text = json.dumps(_replace_nonfinite(scene, "", found), allow_nan=False)
+    if not found:
+        return _lancer.load_json(text, name, base, overrides)
+    try:
+        _lancer.load_json(text, name, base, overrides)
+    except LancerError as e:
+        message = str(e)
+        for token, marker in _MARKERS.items():
+            for form in (f'["{marker}"]', f'"{marker}"', f"'{marker}'"):
+                message = message.replace(form, token)
+        raise LancerError(message) from None
+    # A key that takes any JSON accepted the marker: the value is still an error.
+    path, token = found[0]
+    raise LancerError(f"{name}: {path}: expected a finite number, got {token}")
+
+
 def load(scene, base_dir=None, overrides=()):
     """Loads a scene from a JSON file path or from a dict (paths inside a dict are
     relative to base_dir, default the working directory). overrides: "film.width=64"..."""
     overrides = list(overrides)
     if isinstance(scene, dict):
         base = os.fspath(base_dir) if base_dir is not None else os.getcwd()
-        return Scene(_lancer.load_json(json.dumps(scene), "<dict>", base, overrides))
+        return Scene(_load_dict(scene, "<dict>", base, overrides))
     return Scene(_lancer.load_file(os.fspath(scene), overrides))
 
 
