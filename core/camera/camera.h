@@ -17,6 +17,8 @@ class Camera {
   // filmPos in pixels, (0,0) at the top-left corner of the image; lens in [0,1)^2.
   virtual Ray generateRay(Vec2f filmPos, Vec2f lens) const = 0;
   virtual bool hasLens() const { return false; }
+  // True when all camera rays are parallel (the eye is at infinity).
+  virtual bool isParallel() const { return false; }
   // Camera-space depth of a world point (distance along the view direction).
   float depth(const Vec3f& p) const { return dot(p - position_, forward_); }
   const Vec3f& position() const { return position_; }

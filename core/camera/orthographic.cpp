@@ -15,6 +15,8 @@ class OrthographicCamera final : public Camera {
     height_world_ = float(params.positive("height", 2.0));
   }
 
+  bool isParallel() const override { return true; }
+
   Ray generateRay(Vec2f film, Vec2f) const override {
     float pixel = height_world_ / float(height_);
     float x = (film.x - 0.5f * width_) * pixel;

@@ -71,7 +71,7 @@ class WhittedIntegrator final : public Integrator {
     if (depth >= settings.maxDepth) return result;  // the last segment sees emitters only
 
     float t = scene.effects.transparency ? m.transparency.at(dot(s.sc.n, s.sc.wo)) : 0.0f;
-    Color surface = directLight(scene, s, ray, samples, counters);
+    Color surface = directLight(scene, s, ray, depth == 1 && scene.camera->isParallel(), samples, counters);
     if (scene.effects.ambient) surface += m.diffuse(s.sc) * ambient_;
 
     Color surfaceWeight = weight * (1 - t);
@@ -132,8 +132,10 @@ class WhittedIntegrator final : public Integrator {
     return r;
   }
 
-  Color directLight(const Scene& scene, const Shading& s, const Ray& ray, SampleStream& samples,
-                    RayCounters& counters) const {
+  // eyeAtInfinity: the ray comes from a parallel camera, so every vertex sees the eye
+  // along the same direction rather than towards the ray's own origin.
+  Color directLight(const Scene& scene, const Shading& s, const Ray& ray, bool eyeAtInfinity,
+                    SampleStream& samples, RayCounters& counters) const {
     const TriangleMesh* mesh = s.object->shading == ShadingMode::Gouraud ? s.object->shape->triangleMesh() : nullptr;
     if (!mesh) return directLightAt(scene, s.sc, s.hit.p, s.hit.pError, s.sc.ng, *s.object->material, samples, counters);
     // Gouraud (seed 3.2.3.3): light the triangle's three vertices, with their own
@@ -145,7 +147,7 @@ class WhittedIntegrator final : public Integrator {
       Vec3f pv = mesh->position(tri[k]);
       ShadingContext vc = s.sc;
       vc.p = pv;
-      vc.wo = normalize(ray.origin - pv);
+      vc.wo = eyeAtInfinity ? s.sc.wo : normalize(ray.origin - pv);
       vc.n = faceForward(mesh->normal(tri[k]), s.sc.ng);
       if (isBlack(vc.n)) vc.n = s.sc.ng;
       sum += directLightAt(scene, vc, pv, mesh->vertexError(tri[k]), s.sc.ng, *s.object->material, samples, counters) * b[k];

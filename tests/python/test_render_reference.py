@@ -10,8 +10,8 @@ meant to alter the image, with
         tests/python/test_render_reference.py --regenerate
 
 which runs `lancer render scenes/whitted.json -o tests/reference/whitted_96x72.exr
---set film.width=96 --set film.height=72 --spp 16` and converts the EXR's R, G, B with
-`oiiotool --dumpdata` (openimageio-tools) into the .npy.
+--set film.width=96 --set film.height=72 --spp 16` and converts the EXR's R, G, B bit for
+bit into the .npy with `oiiotool` (openimageio-tools; see read_exr_rgb).
 """
 import math
 import pathlib
@@ -32,13 +32,14 @@ REFERENCE_SETTINGS = ["film.width=96", "film.height=72"]
 REFERENCE_SPP = 16
 
 # Tolerance against the reference. The same build reproduces it bit for bit (measured:
-# RMSE 0, max 0), and the check below asserts that too when the render matches exactly;
-# the tolerance is room for other compilers, CPUs and Embree versions, where float
-# rounding (fused multiply-adds, vectorised math, a different BVH traversal order for
-# ties) moves hit points by ulps and occasionally flips an edge sample. 16 spp over a
-# pixel makes one flipped sample worth up to ~1/16 of an edge contrast in that pixel,
-# so max abs is a looser bound than RMSE. Measured control: the glass's ior 1.5 -> 1.45,
-# a change a viewer can barely see, gives RMSE ~1.2e-2 and max abs ~0.43, far outside.
+# RMSE 0, max abs 0); the tolerance is room for other compilers, CPUs and Embree
+# versions, where float rounding (fused multiply-adds, vectorised math, a different BVH
+# traversal order for ties) moves hit points by ulps and now and then flips a sample
+# across an edge or into total internal reflection. At 16 spp one flipped sample is worth
+# up to ~1/16 of the local contrast in its pixel, hence the looser max abs; RMSE over
+# the 6912 pixels stays far below 1e-3 unless the image really changes. Measured
+# control: the glass's ior 1.5 -> 1.45, barely visible, gives RMSE 2.2e-2 and max abs
+# 0.47, 20x and 47x outside.
 RMSE_TOL = 1e-3
 MAX_ABS_TOL = 1e-2
 
@@ -269,6 +270,61 @@ def test_gouraud_on_a_sphere_falls_back_to_phong():
 
 
 # --- regeneration ----------------------------------------------------------------------
+def read_exr_rgb(path):
+    """R, G, B of an EXR as float32 H x W x 3, bit for bit. oiiotool rewrites the three
+    channels as an uncompressed float scanline EXR, whose layout is simple: magic and
+    version, the header's attributes (name, type, size, value) up to an empty name, a
+    table of one 64-bit offset per scanline, then per scanline: y, byte count and each
+    channel's row in the header's (alphabetical) channel order. The result is checked
+    against `oiiotool --dumpdata` (text with 9 decimals)."""
+    import struct
+
+    with tempfile.TemporaryDirectory() as tmp:
+        plain = pathlib.Path(tmp) / "rgb.exr"
+        subprocess.run(["oiiotool", str(path), "--ch", "R,G,B", "-d", "float", "--compression", "none", "-o",
+                        str(plain)], check=True)
+        raw = plain.read_bytes()
+    assert struct.unpack_from("<i", raw, 0)[0] == 20000630, "not an EXR"
+    assert raw[5] & 0x02 == 0, "tiled EXR"
+    pos, attrs = 8, {}
+    while raw[pos] != 0:
+        name_end = raw.index(b"\0", pos)
+        type_end = raw.index(b"\0", name_end + 1)
+        name, kind = raw[pos:name_end].decode(), raw[name_end + 1:type_end].decode()
+        (size,) = struct.unpack_from("<i", raw, type_end + 1)
+        attrs[name] = (kind, raw[type_end + 5:type_end + 5 + size])
+        pos = type_end + 5 + size
+    pos += 1
+    assert attrs["compression"][1] == b"\0", "compressed EXR"
+    channels, blob = [], attrs["channels"][1]
+    while blob[0] != 0:
+        end = blob.index(b"\0")
+        (pixel_type,) = struct.unpack_from("<i", blob, end + 1)
+        assert pixel_type == 2, "not float"
+        channels.append(blob[:end].decode())
+        blob = blob[end + 1 + 16:]
+    xmin, ymin, xmax, ymax = struct.unpack("<4i", attrs["dataWindow"][1])
+    width, height = xmax - xmin + 1, ymax - ymin + 1
+    offsets = struct.unpack_from(f"<{height}Q", raw, pos)
+    image = np.zeros((height, width, 3), np.float32)
+    for off in offsets:
+        y, size = struct.unpack_from("<ii", raw, off)
+        assert size == 4 * width * len(channels)
+        rows = np.frombuffer(raw, "<f4", count=width * len(channels), offset=off + 8).reshape(len(channels), width)
+        for c, name in enumerate(channels):
+            image[y - ymin, :, "RGB".index(name)] = rows[c]
+    dump = subprocess.run(["oiiotool", "--dumpdata", str(path)], check=True, capture_output=True, text=True).stdout
+    text = np.zeros_like(image)
+    for line in dump.splitlines():
+        line = line.strip()
+        if line.startswith("Pixel ("):
+            coords, values = line[len("Pixel ("):].split("):")
+            x, y = (int(s) for s in coords.split(","))
+            text[y, x] = [float(s) for s in values.split()[:3]]  # the EXR stores R, G, B first
+    assert np.allclose(image, text, rtol=0, atol=1e-8), "the EXR reader and --dumpdata disagree"
+    return image
+
+
 def regenerate():
     REFERENCE_EXR.parent.mkdir(parents=True, exist_ok=True)
     cli = build_dir() / "bin" / "lancer"
@@ -276,25 +332,8 @@ def regenerate():
         subprocess.run([str(cli), "render", "scenes/whitted.json", "-o", str(REFERENCE_EXR), "--set", "film.width=96",
                         "--set", "film.height=72", "--spp", str(REFERENCE_SPP), "--report",
                         str(pathlib.Path(tmp) / "report.json")], check=True, cwd=REPO)
-    info = subprocess.run(["oiiotool", "--info", "-v", str(REFERENCE_EXR)], check=True, capture_output=True,
-                          text=True).stdout
-    channels = next(line for line in info.splitlines() if "channel list:" in line).split(":", 1)[1]
-    channels = [c.strip() for c in channels.split(",")]
-    rgb = [channels.index(c) for c in ("R", "G", "B")]
-    dump = subprocess.run(["oiiotool", "--dumpdata", str(REFERENCE_EXR)], check=True, capture_output=True,
-                          text=True).stdout
-    image = np.zeros((72, 96, 3), np.float32)
-    seen = 0
-    for line in dump.splitlines():
-        line = line.strip()
-        if not line.startswith("Pixel ("):
-            continue
-        coords, values = line[len("Pixel ("):].split("):")
-        x, y = (int(s) for s in coords.split(","))
-        values = [float(s) for s in values.split()]
-        image[y, x] = [values[k] for k in rgb]
-        seen += 1
-    assert seen == 96 * 72, seen
+    image = read_exr_rgb(REFERENCE_EXR)
+    assert image.shape == (72, 96, 3)
     np.save(REFERENCE_NPY, image)
     print(f"wrote {REFERENCE_EXR} and {REFERENCE_NPY}")
 

@@ -195,7 +195,8 @@ def gradient_scene(texture_type):
 
 
 def run_plugin_child(scene, plugin_path):
-    env = dict(os.environ, LANCER_PLUGIN_PATH=str(plugin_path))
+    python_path = os.pathsep.join(filter(None, [str(build_dir() / "python"), os.environ.get("PYTHONPATH")]))
+    env = dict(os.environ, LANCER_PLUGIN_PATH=str(plugin_path), PYTHONPATH=python_path)
     proc = subprocess.run([sys.executable, "-c", PLUGIN_CHILD, json.dumps(scene)], env=env, capture_output=True,
                           text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
