@@ -28,6 +28,7 @@ struct SurfaceSample {
 };
 
 class TriangleMesh;
+class Solid;
 
 class Shape {
  public:
@@ -42,6 +43,8 @@ class Shape {
 
   // Triangle meshes expose their vertices (Gouraud shading); other shapes return null.
   virtual const TriangleMesh* triangleMesh() const { return nullptr; }
+  // Closed shapes that can be CSG operands return their Solid view; others null.
+  virtual const Solid* solid() const { return nullptr; }
   virtual std::string describe() const = 0;  // "mesh (12 triangles)", for reports
 };
 

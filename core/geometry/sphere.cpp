@@ -9,7 +9,7 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "core/geometry/shape.h"
+#include "core/geometry/solid.h"
 #include "core/math/float_error.h"
 #include "core/math/quadratic.h"
 #include "core/plugin/registry.h"
@@ -19,7 +19,7 @@ namespace lancer {
 
 namespace {
 
-class Sphere final : public Shape, public UserGeometry {
+class Sphere final : public Shape, public UserGeometry, public Solid {
  public:
   Sphere(const Vec3d& center, double radius, const Transform& toWorld)
       : toWorld_(toWorld), toObject_(toWorld.inverse()) {
@@ -54,7 +54,38 @@ class Sphere final : public Shape, public UserGeometry {
   }
 
   SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const override {
-    Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * double(hit.t);
+    return hitAt(Vec3d(ray.origin) + Vec3d(ray.direction) * double(hit.t));
+  }
+
+  const Solid* solid() const override { return this; }
+
+  void crossings(const Vec3d& origin, const Vec3d& direction, double tMin, double tMax,
+                 std::vector<Crossing>& out) const override {
+    Vec3d o = origin - center_;
+    double t[2];
+    if (!solveQuadratic(dot(direction, direction), 2 * dot(o, direction), dot(o, o) - radius_ * radius_, t[0], t[1]))
+      return;
+    for (int k = 0; k < 2; ++k) {
+      if (t[k] <= tMin || t[k] >= tMax) continue;
+      Crossing c;
+      c.t = t[k];
+      c.entering = k == 0;
+      c.normal = normalize(o + direction * t[k]);
+      c.uv = sphericalUv(toObject_.point(center_ + c.normal * radius_) - objectCenter_);
+      out.push_back(c);
+    }
+  }
+
+  void solidBounds(Vec3d& lower, Vec3d& upper) const override {
+    lower = center_ - Vec3d(radius_);
+    upper = center_ + Vec3d(radius_);
+  }
+
+  SurfaceHit crossingHit(const Vec3d& origin, const Vec3d& direction, const Crossing& c) const override {
+    return hitAt(origin + direction * c.t);
+  }
+
+  SurfaceHit hitAt(const Vec3d& p) const {
     Vec3d n = normalize(p - center_);
     Vec3d onSphere = center_ + n * radius_;
     SurfaceHit s;
