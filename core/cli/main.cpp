@@ -30,6 +30,7 @@ void onInterrupt(int) {
 int renderCommand(const std::string& scenePath, const lancer::OutputPaths& paths, int spp, int threads,
                   const std::vector<std::string>& overrides) {
   auto scene = lancer::loadSceneFile(scenePath, overrides);
+  lancer::checkOutputPaths(paths);  // before the render, not after it
   if (g_interrupted) throw lancer::Cancelled();
   lancer::RenderControl control;
   g_control = &control;

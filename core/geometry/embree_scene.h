@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry/accelerator.h"
 #include "core/geometry/ray.h"
 
 namespace lancer {
@@ -22,7 +23,7 @@ class UserGeometry {
   virtual bool occluded(uint32_t primId, const Ray& ray) const;  // default: intersect()
 };
 
-class EmbreeScene {
+class EmbreeScene final : public Accelerator {
  public:
   // robust: RTC_SCENE_FLAG_ROBUST (watertight-er triangle tests, some cost).
   explicit EmbreeScene(bool robust = false);
@@ -37,9 +38,10 @@ class EmbreeScene {
   void commit();
 
   // Closest hit; false on a miss. The ray must be valid (isValidRay).
-  bool intersect(const Ray& ray, RayHit& hit) const;
+  bool intersect(const Ray& ray, RayHit& hit) const override;
   // Any hit in (tMin, tMax).
-  bool occluded(const Ray& ray) const;
+  bool occluded(const Ray& ray) const override;
+  std::string describe() const override { return robust_ ? "embree (robust)" : "embree"; }
 
   RTCDevice device() const { return device_; }
   RTCScene handle() const { return scene_; }

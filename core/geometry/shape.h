@@ -43,6 +43,9 @@ class Shape {
 
   // Triangle meshes expose their vertices (Gouraud shading); other shapes return null.
   virtual const TriangleMesh* triangleMesh() const { return nullptr; }
+  // Shapes that are Embree user geometry return that view (for other accelerators).
+  virtual const UserGeometry* userGeometry() const { return nullptr; }
+  virtual uint32_t userPrimitiveCount() const { return 0; }
   // Closed shapes that can be CSG operands return their Solid view; others null.
   virtual const Solid* solid() const { return nullptr; }
   virtual std::string describe() const = 0;  // "mesh (12 triangles)", for reports

@@ -58,6 +58,8 @@ class Sphere final : public Shape, public UserGeometry, public Solid {
   }
 
   const Solid* solid() const override { return this; }
+  const UserGeometry* userGeometry() const override { return this; }
+  uint32_t userPrimitiveCount() const override { return 1; }
 
   void crossings(const Vec3d& origin, const Vec3d& direction, double tMin, double tMax,
                  std::vector<Crossing>& out) const override {

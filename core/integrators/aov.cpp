@@ -24,7 +24,7 @@ class AovIntegrator final : public Integrator {
       return out;
     }
     RayHit rh;
-    if (!scene.embree->intersect(ray, rh)) {
+    if (!scene.accelerator->intersect(ray, rh)) {
       out.radiance = scene.background;
       return out;
     }

@@ -56,7 +56,7 @@ class WhittedIntegrator final : public Integrator {
       return Color(0.f);
     }
     RayHit rh;
-    if (!scene.embree->intersect(ray, rh)) return scene.background;
+    if (!scene.accelerator->intersect(ray, rh)) return scene.background;
     Shading s = shade(scene, ray, rh);
     const Material& m = *s.object->material;
     if (firstHit) {
@@ -205,11 +205,11 @@ class WhittedIntegrator final : public Integrator {
       ++counters.invalid;
       return 0;
     }
-    if (!scene.effects.transparentShadows) return scene.embree->occluded(r) ? 0.0f : 1.0f;
+    if (!scene.effects.transparentShadows) return scene.accelerator->occluded(r) ? 0.0f : 1.0f;
     float transmittance = 1;
     for (int segment = 0; segment < 64; ++segment) {
       RayHit rh;
-      if (!scene.embree->intersect(r, rh)) return transmittance;
+      if (!scene.accelerator->intersect(r, rh)) return transmittance;
       const SceneObject& object = scene.objects[rh.geomId];
       SurfaceHit hit = object.shape->surfaceHit(r, rh);
       Vec3f d = normalize(r.direction);

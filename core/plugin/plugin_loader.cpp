@@ -15,7 +15,8 @@ namespace {
 
 bool parseCategory(const std::string& text, TypeCategory& out) {
   for (TypeCategory c : {TypeCategory::Shape, TypeCategory::Material, TypeCategory::Texture,
-                         TypeCategory::Light, TypeCategory::Integrator, TypeCategory::Camera})
+                         TypeCategory::Light, TypeCategory::Integrator, TypeCategory::Camera,
+                         TypeCategory::Accelerator})
     if (text == categoryName(c)) {
       out = c;
       return true;

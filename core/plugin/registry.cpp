@@ -12,6 +12,7 @@ const char* categoryName(TypeCategory c) {
     case TypeCategory::Light: return "light";
     case TypeCategory::Integrator: return "integrator";
     case TypeCategory::Camera: return "camera";
+    case TypeCategory::Accelerator: return "accelerator";
   }
   return "?";
 }

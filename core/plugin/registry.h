@@ -24,13 +24,14 @@ class Texture;
 class Light;
 class Integrator;
 class Camera;
+class Accelerator;
 
 // The plugin interface version. Bump it whenever a class a plugin derives from or
 // calls into (Params, BuildContext, Shape, Material, Texture, Light, Integrator,
 // Camera, EmbreeScene) changes layout or virtual functions.
 constexpr int kPluginAbiVersion = 1;
 
-enum class TypeCategory { Shape, Material, Texture, Light, Integrator, Camera };
+enum class TypeCategory { Shape, Material, Texture, Light, Integrator, Camera, Accelerator };
 const char* categoryName(TypeCategory c);
 
 template <typename T>
@@ -89,7 +90,8 @@ struct TypeRegistrar {
 #define LANCER_CONCAT_INNER(a, b) a##b
 #define LANCER_CONCAT(a, b) LANCER_CONCAT_INNER(a, b)
 // Registers `factory` (callable as std::unique_ptr<Base>(const Params&, BuildContext&))
-// under `name` in the category of Base (Shape, Material, Texture, Light, Integrator, Camera).
+// under `name` in the category of Base (Shape, Material, Texture, Light, Integrator, Camera,
+// Accelerator).
 #define LANCER_REGISTER_TYPE(Base, name, factory)                                     \
   static ::lancer::TypeRegistrar<::lancer::Base> LANCER_CONCAT(lancerRegistrar_, __LINE__)( \
       ::lancer::TypeCategory::Base, name, factory)

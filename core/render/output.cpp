@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "core/error.h"
 #include "core/render/report.h"
 
 namespace lancer {
@@ -22,7 +23,28 @@ ImageChannels filmImage(const Scene& scene, const RenderResult& result) {
   return image;
 }
 
+void checkOutputPaths(const OutputPaths& paths) {
+  namespace fs = std::filesystem;
+  auto checkFile = [](const std::string& path) {
+    fs::path target(path), dir = target.parent_path();
+    std::error_code ec;
+    if (target.filename().empty()) throw Error(path + ": not a file name");
+    if (fs::is_directory(target, ec)) throw Error(path + ": is a folder, not a file");
+    if (!dir.empty() && !fs::is_directory(dir, ec))
+      throw Error(path + ": folder " + dir.string() + (fs::exists(dir, ec) ? " is not a folder" : " does not exist"));
+  };
+  checkFile(paths.image);
+  if (!paths.preview.empty()) {
+    checkFile(paths.preview);
+    if (!isPreviewExtension(paths.preview))
+      throw Error(paths.preview + ": unsupported preview format \"" + fs::path(paths.preview).extension().string() +
+                  "\" (expected .png, .jpg or .jpeg)");
+  }
+  checkFile(paths.report.empty() ? defaultReportPath(paths.image) : paths.report);
+}
+
 double writeOutputs(const Scene& scene, const RenderResult& result, const OutputPaths& paths) {
+  checkOutputPaths(paths);
   auto start = std::chrono::steady_clock::now();
   ImageChannels image = filmImage(scene, result);
   if (isPreviewExtension(paths.image)) writePreview(image, paths.image, scene.film.view);

@@ -17,6 +17,10 @@ struct OutputPaths {
 std::string defaultReportPath(const std::string& imagePath);
 // The film as channels, with lancer's metadata attributes.
 ImageChannels filmImage(const Scene& scene, const RenderResult& result);
+// Refuses (Error "PATH: message") output paths that writing would fail on: a folder that
+// does not exist, a preview that is not .png/.jpg. Checked before rendering and before
+// writing, so that a bad path never leaves some of the files behind.
+void checkOutputPaths(const OutputPaths& paths);
 // Writes the files; returns the seconds it took. The report includes that time.
 double writeOutputs(const Scene& scene, const RenderResult& result, const OutputPaths& paths);
 

@@ -75,7 +75,9 @@ struct Scene {
   std::string name;        // the file as named on the command line, or "<dict>"
   std::string hash;        // of the canonical JSON, for image metadata
   nlohmann::ordered_json json;  // the scene as loaded (after --set overrides)
-  std::unique_ptr<EmbreeScene> embree;
+  std::unique_ptr<EmbreeScene> embree;        // always built: shapes attach to it
+  std::unique_ptr<Accelerator> pluginAccelerator;  // when the scene asks for another one
+  const Accelerator* accelerator = nullptr;   // what integrators trace: one of the two
   std::vector<SceneObject> objects;  // index = Embree geometry id
   std::vector<std::unique_ptr<Light>> lights;
   std::vector<std::unique_ptr<Material>> materials;
@@ -85,7 +87,7 @@ struct Scene {
   FilmSettings film;
   IntegratorSettings integratorSettings;
   Color background;
-  bool robustTriangles = false;  // accelerator.robust
+  bool robustTriangles = false;  // accelerator.robust (embree)
   Effects effects;
   std::map<std::string, std::set<std::string>> plugins;  // plugin -> types used
   std::vector<std::string> notes;

@@ -1,6 +1,7 @@
 #include "core/scene/scene_loader.h"
 
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -70,6 +71,10 @@ void requireTypes(const Params& root, Scene& scene) {
   eachItem("lights", TypeCategory::Light);
   eachItem("objects", TypeCategory::Shape);
   if (root.has("integrator") && root.raw("integrator").is_object()) need(TypeCategory::Integrator, root.object("integrator"));
+  if (root.has("accelerator") && root.raw("accelerator").is_object()) {
+    Params ap = root.object("accelerator");
+    if (ap.has("type") && ap.raw("type") != "embree") need(TypeCategory::Accelerator, ap);
+  }
   if (root.has("camera") && root.raw("camera").is_object()) need(TypeCategory::Camera, root.object("camera"));
 }
 
@@ -182,12 +187,18 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
 
   // "accelerator": {"type": "embree", "robust": false}. robust selects Embree's
   // RTC_SCENE_FLAG_ROBUST (closer to watertight along shared edges, somewhat slower).
+  // Any other type is a plugin accelerator, built from the objects after Embree's.
   bool robust = false;
+  std::optional<Params> pluginAccelerator;
   if (root.has("accelerator")) {
     Params ap = root.object("accelerator");
-    ap.choice("type", {"embree"}, "embree");
-    robust = ap.boolean("robust", false);
-    ap.finish();
+    if (ap.string("type", "embree") == "embree") {
+      ap.ignore("type");
+      robust = ap.boolean("robust", false);
+      ap.finish();
+    } else {
+      pluginAccelerator = ap;
+    }
   }
   scene.robustTriangles = robust;
   scene.embree = std::make_unique<EmbreeScene>(robust);
@@ -252,7 +263,14 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
   timer.end("build");
 
   scene.embree->commit();
+  scene.accelerator = scene.embree.get();
   timer.end("bvh");
+  if (pluginAccelerator) {
+    scene.pluginAccelerator = context.create<Accelerator>(TypeCategory::Accelerator, *pluginAccelerator);
+    scene.pluginAccelerator->build(scene);
+    scene.accelerator = scene.pluginAccelerator.get();
+    timer.end("accelerator");
+  }
 }
 
 }  // namespace
@@ -287,7 +305,10 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
     if (key[i] == '[') {
       size_t close = key.find(']', i);
       if (close == std::string::npos) throw Error("--set " + assignment + ": unclosed '['");
-      size_t index = std::stoul(key.substr(i + 1, close - i - 1));
+      std::string digits = key.substr(i + 1, close - i - 1);
+      if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
+        throw Error("--set " + assignment + ": expected a list index, got '[" + digits + "]'");
+      size_t index = std::stoul(digits);
       if (!node->is_array() || index >= node->size())
         throw Error("--set " + assignment + ": " + key.substr(0, close + 1) + " is not an existing list entry");
       node = &(*node)[index];
@@ -295,6 +316,7 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
     } else {
       size_t end = key.find_first_of(".[", i);
       std::string part = key.substr(i, end == std::string::npos ? std::string::npos : end - i);
+      if (part.empty()) throw Error("--set " + assignment + ": empty key name in '" + key + "'");
       if (node->is_null()) *node = nlohmann::ordered_json::object();  // a key the scene does not have yet
       if (!node->is_object()) throw Error("--set " + assignment + ": " + key.substr(0, i - 1) + " is not an object");
       node = &(*node)[part];
