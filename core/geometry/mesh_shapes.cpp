@@ -1,5 +1,7 @@
-// The core's triangle shapes: "mesh" (a file or inline arrays), "quad" and "box".
+// The core's triangle shapes: "mesh" (a file or inline arrays), "quad" and "box". Box and
+// closed meshes also have a Solid view for CSG (mesh_solids.h).
 #include "core/error.h"
+#include "core/geometry/mesh_solids.h"
 #include "core/geometry/triangle_mesh.h"
 #include "core/plugin/registry.h"
 #include "core/scene/build_context.h"
@@ -53,7 +55,7 @@ std::unique_ptr<Shape> makeMesh(const Params& params, BuildContext& context) {
     description = "inline mesh";
   }
   description += " (" + std::to_string(mesh.indices.size() / 3) + " triangles)";
-  return std::make_unique<TriangleMesh>(std::move(mesh), readTransform(params, "transform"), description);
+  return makeMeshShape(std::move(mesh), readTransform(params, "transform"), description);
 }
 
 // Appends the parallelogram corner, +edgeU, +edgeU+edgeV, +edgeV with (u,v) along the edges.
@@ -89,7 +91,7 @@ std::unique_ptr<Shape> makeBox(const Params& params, BuildContext&) {
   appendQuad(mesh, lo, x, z);                  // -y
   appendQuad(mesh, {lo.x, lo.y, hi.z}, x, y);  // +z
   appendQuad(mesh, lo, y, x);                  // -z
-  return std::make_unique<TriangleMesh>(std::move(mesh), readTransform(params, "transform"), "box");
+  return makeBoxShape(std::move(mesh), Vec3d(lo), Vec3d(hi), readTransform(params, "transform"));
 }
 
 }  // namespace

@@ -66,7 +66,8 @@ std::string PluginLoader::require(TypeCategory category, const std::string& type
   scanManifests();
   auto it = manifests_.find({category, type});
   if (it == manifests_.end()) {
-    std::string known;
+    // Embree is the built-in accelerator and has no factory.
+    std::string known = category == TypeCategory::Accelerator ? "embree" : "";
     for (const std::string& n : registry.names(category)) known += (known.empty() ? "" : ", ") + n;
     for (const auto& [key, manifest] : manifests_)
       if (key.first == category && !registry.has(category, key.second)) known += (known.empty() ? "" : ", ") + key.second;
