@@ -1,0 +1,242 @@
+"""The command line's behaviour (outputs, summary line, info, errors, SIGINT) and the
+Python side's interruption and progress reporting."""
+import json
+import os
+import pathlib
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+import lancer
+
+REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
+WHITTED = REPO_ROOT / "scenes" / "whitted.json"
+SMALL = ["--set", "film.width=48", "--set", "film.height=36", "--spp", "1"]
+# Big enough to take far longer than the tests wait (> 5 s on any machine we run on).
+LONG = ["--set", "film.width=1600", "--set", "film.height=1200", "--spp", "64"]
+
+SUMMARY = re.compile(
+    r"lancer: (?P<image>\S+\.exr): 48x36, 1 spp, \d+ threads?, \d+\.\d\d s, \d+(\.\d+)? [kMG]?rays/s, "
+    r"\d+ NaN/Inf samples\n")
+
+
+def run(cli, *args, cwd=REPO_ROOT, timeout=60):
+    return subprocess.run([str(cli), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def exr_channels(path):
+    """(channels as stored, the lancer:channels metadata) of an EXR, via oiiotool."""
+    if not shutil.which("oiiotool"):
+        pytest.skip("oiiotool (openimageio-tools) is not installed")
+    info = subprocess.run(["oiiotool", "--info", "-v", str(path)], capture_output=True, text=True, check=True).stdout
+    stored = re.search(r"channel list: (.*)", info).group(1).split(", ")
+    meta = re.search(r'lancer:channels: "(.*)"', info)
+    return stored, meta.group(1).split(",") if meta else None
+
+
+EXPECTED_CHANNELS = ["R", "G", "B", "A", "albedo.R", "albedo.G", "albedo.B", "N.X", "N.Y", "N.Z", "Z"]
+
+
+def test_render_writes_image_report_and_preview(lancer_cli, out_dir):
+    image, preview = out_dir / "X.exr", out_dir / "X.png"
+    r = run(lancer_cli, "render", str(WHITTED), "-o", str(image), "--preview", str(preview), *SMALL)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == ""
+    # Not a terminal: no progress bar, exactly one summary line.
+    assert SUMMARY.fullmatch(r.stderr), r.stderr
+    assert SUMMARY.fullmatch(r.stderr).group("image") == str(image)
+    assert sorted(p.name for p in out_dir.iterdir()) == ["X.exr", "X.png", "X.report.json"]
+    assert preview.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    report = json.loads((out_dir / "X.report.json").read_text())
+    assert report["settings"]["width"] == 48 and report["settings"]["height"] == 36
+    assert report["settings"]["spp"] == 1
+    assert "effects" in report
+
+    stored, declared = exr_channels(image)
+    # OpenEXR keeps channels sorted by name (OIIO lists RGBA first); the order of the
+    # contract is recorded in the lancer:channels attribute.
+    assert sorted(stored) == sorted(EXPECTED_CHANNELS)
+    assert declared == EXPECTED_CHANNELS
+
+
+def test_render_without_preview(lancer_cli, out_dir):
+    r = run(lancer_cli, "render", str(WHITTED), "-o", str(out_dir / "X.exr"), *SMALL)
+    assert r.returncode == 0, r.stderr
+    assert SUMMARY.fullmatch(r.stderr), r.stderr
+    assert sorted(p.name for p in out_dir.iterdir()) == ["X.exr", "X.report.json"]
+
+
+def test_info_prints_json_and_writes_nothing(lancer_cli, out_dir):
+    scenes_before = sorted(os.listdir(WHITTED.parent))
+    r = run(lancer_cli, "info", str(WHITTED), cwd=out_dir)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == ""
+    info = json.loads(r.stdout)
+    assert isinstance(info["effects"], list) and info["effects"]
+    assert list(out_dir.iterdir()) == []
+    assert sorted(os.listdir(WHITTED.parent)) == scenes_before
+
+
+def test_info_takes_overrides(lancer_cli):
+    r = run(lancer_cli, "info", str(WHITTED), "--set", "film.width=64")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["settings"]["width"] == 64
+
+
+@pytest.mark.parametrize("assignment, message", [
+    ("film.widht=10", "scenes/whitted.json: film.widht: unknown key"),
+    ("objects[7].radius=1", "--set objects[7].radius=1: objects[7] is not an existing list entry"),
+    ("objects[x].radius=1", "--set objects[x].radius=1: expected a list index, got '[x]'"),
+    ("film..width=3", "--set film..width=3: empty key name in 'film..width'"),
+    ("background.x=1", "--set background.x=1: background is not an object"),
+    ("film.width", "--set film.width: expected KEY=VALUE, e.g. film.width=256"),
+    ("film.width=0", "scenes/whitted.json: film.width: expected an integer >= 1, got 0"),
+])
+def test_bad_override(lancer_cli, out_dir, assignment, message):
+    r = run(lancer_cli, "render", "scenes/whitted.json", "-o", str(out_dir / "X.exr"), "--set", assignment)
+    assert r.returncode == 1
+    assert r.stderr == "lancer: " + message + "\n"
+    assert list(out_dir.iterdir()) == []
+
+
+@pytest.mark.parametrize("outputs, message", [
+    (["-o", "{out}/X.exr", "--preview", "{out}/X.bmp"],
+     '{out}/X.bmp: unsupported preview format ".bmp" (expected .png, .jpg or .jpeg)'),
+    (["-o", "{out}/X.exr", "--preview", "{out}/no/X.png"], "{out}/no/X.png: folder {out}/no does not exist"),
+    (["-o", "{out}/no/X.exr"], "{out}/no/X.exr: folder {out}/no does not exist"),
+    (["-o", "{out}/X.exr", "--report", "{out}/no/X.json"], "{out}/no/X.json: folder {out}/no does not exist"),
+    (["-o", "{out}"], "{out}: is a folder, not a file"),
+])
+def test_bad_output_path_fails_before_rendering(lancer_cli, out_dir, outputs, message):
+    # LONG: were the paths checked only after the render, this would take many seconds.
+    args = [a.format(out=out_dir) for a in outputs]
+    r = run(lancer_cli, "render", str(WHITTED), *args, *LONG, timeout=10)
+    assert r.returncode == 1
+    assert r.stderr == "lancer: " + message.format(out=out_dir) + "\n"
+    assert list(out_dir.iterdir()) == []
+
+
+def test_python_write_with_bad_preview_writes_nothing(out_dir):
+    scene = lancer.load(str(WHITTED), overrides=["film.width=16", "film.height=12"])
+    scene.render(spp=1)
+    with pytest.raises(lancer.LancerError, match=r'X\.bmp: unsupported preview format ".bmp"'):
+        scene.write(out_dir / "X.exr", preview=out_dir / "X.bmp")
+    assert list(out_dir.iterdir()) == []
+    scene.write(out_dir / "X.exr", preview=out_dir / "X.png")
+    assert sorted(p.name for p in out_dir.iterdir()) == ["X.exr", "X.png", "X.report.json"]
+
+
+def test_missing_scene_file(lancer_cli, out_dir):
+    r = run(lancer_cli, "render", "nothere.json", "-o", str(out_dir / "X.exr"), cwd=out_dir)
+    assert r.returncode == 1
+    assert r.stderr == "lancer: nothere.json: cannot open scene file\n"
+    assert list(out_dir.iterdir()) == []
+    r = run(lancer_cli, "info", "nothere.json", cwd=out_dir)
+    assert (r.returncode, r.stderr, r.stdout) == (1, "lancer: nothere.json: cannot open scene file\n", "")
+
+
+@pytest.mark.parametrize("args", [
+    ["render", str(WHITTED), "-o", "X.exr", "--bogus"],
+    ["render", str(WHITTED)],                       # no -o
+    ["render", str(WHITTED), "-o", "X.exr", "--spp", "0"],
+    ["frobnicate", str(WHITTED)],
+    [],
+])
+def test_bad_command_line(lancer_cli, out_dir, args):
+    r = run(lancer_cli, *args, cwd=out_dir)
+    assert r.returncode != 0
+    assert r.stderr.strip()
+    assert list(out_dir.iterdir()) == []
+
+
+def test_sigint_stops_render_without_output(lancer_cli, out_dir):
+    proc = subprocess.Popen(
+        [str(lancer_cli), "render", str(WHITTED), "-o", str(out_dir / "X.exr"), "--preview", str(out_dir / "X.png"),
+         *LONG], cwd=out_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(1.0)  # loaded (about 0.3 s) and rendering
+        assert proc.poll() is None, "the render finished before it could be interrupted"
+        proc.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        stdout, stderr = proc.communicate(timeout=5)
+        elapsed = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, stderr
+    assert elapsed < 1.0, f"took {elapsed:.2f} s to stop"
+    assert stderr == "lancer: interrupted; no output written\n"
+    assert list(out_dir.iterdir()) == []  # no image, preview, report or temporary
+
+
+def python_env(build_dir):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(build_dir / "python")] + ([env["PYTHONPATH"]] if "PYTHONPATH" in env else []))
+    return env
+
+
+def test_keyboard_interrupt_stops_python_render(build_dir, out_dir):
+    script = textwrap.dedent(f"""
+        import sys, lancer
+        scene = lancer.load({str(WHITTED)!r}, overrides=["film.width=1600", "film.height=1200"])
+        print("rendering", flush=True)
+        scene.render(spp=64)
+        print("finished", flush=True)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script], cwd=out_dir, env=python_env(build_dir),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline()  # blocks until the render starts
+        assert line == "rendering\n", proc.stderr.read()
+        time.sleep(1.0)
+        assert proc.poll() is None, "the render finished before it could be interrupted"
+        proc.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        stdout, stderr = proc.communicate(timeout=10)
+        elapsed = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    # An uncaught KeyboardInterrupt prints its traceback; CPython (3.8 and later) then
+    # ends itself by SIGINT so that its parent sees the interruption (not exit code 1).
+    assert proc.returncode == -signal.SIGINT, stderr
+    assert stderr.startswith("Traceback (most recent call last):"), stderr
+    assert stderr.splitlines()[-1] == "KeyboardInterrupt", stderr
+    assert "finished" not in stdout
+    assert elapsed < 1.5, f"took {elapsed:.2f} s to stop"
+    assert list(out_dir.iterdir()) == []
+
+
+def test_progress_callback():
+    scene = lancer.load(str(WHITTED), overrides=["film.width=320", "film.height=240"])
+    fractions = []
+    scene.render(spp=16, threads=2, progress=fractions.append)
+    assert fractions, "progress was never called"
+    assert all(isinstance(f, float) and 0.0 <= f <= 1.0 for f in fractions), fractions
+    assert all(a <= b for a, b in zip(fractions, fractions[1:])), fractions
+    assert fractions[-1] == 1.0
+    assert any(0.0 < f < 1.0 for f in fractions), fractions  # reported while rendering
+
+
+def test_progress_callback_exception_stops_render():
+    scene = lancer.load(str(WHITTED), overrides=["film.width=1600", "film.height=1200"])
+    calls = []
+
+    def progress(fraction):
+        calls.append(fraction)
+        raise RuntimeError("stop here")
+
+    start = time.monotonic()
+    with pytest.raises(RuntimeError, match="stop here"):
+        scene.render(spp=64, progress=progress)
+    assert len(calls) == 1
+    assert time.monotonic() - start < 2.0
