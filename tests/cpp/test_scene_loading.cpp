@@ -28,8 +28,11 @@ TEST_CASE("Params.TypedValues") {
 }
 
 TEST_CASE("Registry.UnknownTypeNamesTheKnownOnes") {
+  // The list also names plugin types (loaded or not), so check the core's are there.
+  using Catch::Contains;
   REQUIRE_THROWS_WITH(test::scene(R"({"objects":[{"type":"teapot"}]})"),
-                      Catch::StartsWith("test: objects[0].type: unknown shape type 'teapot' (known: box, mesh, quad, sphere"));
+                      Catch::StartsWith("test: objects[0].type: unknown shape type 'teapot' (known: ") &&
+                          Contains("box") && Contains("mesh") && Contains("quad") && Contains("sphere"));
   REQUIRE(Registry::global().has(TypeCategory::Integrator, "whitted"));
   REQUIRE(Registry::global().providerOf(TypeCategory::Shape, "sphere").empty());  // a core type
 }
