@@ -1,3 +1,7 @@
 # One line per plugin. A plugin's folder holds its sources and a CMakeLists.txt that
 # calls lancer_add_plugin() (cmake/LancerPlugin.cmake).
 add_subdirectory(textures)
+add_subdirectory(patches)
+add_subdirectory(algebraic)
+add_subdirectory(implicit)
+add_subdirectory(subdiv)
