@@ -175,7 +175,8 @@ class MeshShape final : public TriangleMesh, public Solid {
       double dn = dot(direction, cross(p1 - p0, p2 - p0));
       if (dn != 0) hits.push_back({t, dn < 0 ? 1 : -1, prim});
     }
-    std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.t < b.t || (a.t == b.t && a.prim < b.prim); });
+    std::sort(hits.begin(), hits.end(),
+              [](const Hit& a, const Hit& b) { return a.t < b.t || (a.t == b.t && a.prim < b.prim); });
     double scale = maxComponent(abs(origin)) / maxComponent(abs(direction));
     bool inside = false, first = true;
     for (size_t i = 0; i < hits.size();) {
