@@ -148,7 +148,7 @@ class Sphere final : public Shape, public UserGeometry, public Solid {
 };
 
 std::unique_ptr<Shape> makeSphere(const Params& params, BuildContext&) {
-  Vec3d center(params.vec3("center", Vec3f(0.f)));
+  Vec3d center = params.vec3d("center", Vec3d(0.0));
   double radius = params.positive("radius", 1.0);
   Transform toWorld = readTransform(params, "transform");
   if (!toWorld.isSimilarity())

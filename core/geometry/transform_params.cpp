@@ -5,6 +5,7 @@
 
 namespace lancer {
 
+
 Transform readTransform(const Params& params, const std::string& key) {
   Transform total;
   if (!params.has(key)) return total;
@@ -26,7 +27,7 @@ Transform readTransform(const Params& params, const std::string& key) {
         if (s == 0) step.fail("scale", "expected a non-zero scale, got " + describeJson(v));
         t = Transform::scale({s, s, s});
       } else {
-        Vec3d s(step.vec3("scale"));
+        Vec3d s = step.vec3d("scale");
         if (s.x == 0 || s.y == 0 || s.z == 0) step.fail("scale", "expected a non-zero scale, got " + describeJson(v));
         t = Transform::scale(s);
       }
@@ -37,7 +38,7 @@ Transform readTransform(const Params& params, const std::string& key) {
       if (lengthSquared(axis) == 0) step.fail("rotate", "the rotation axis is zero");
       t = Transform::rotate(axis, r[3]);
     } else if (kind == "translate") {
-      t = Transform::translate(Vec3d(step.vec3("translate")));
+      t = Transform::translate(step.vec3d("translate"));
     } else if (kind == "matrix") {
       std::vector<double> m = step.numbers("matrix");
       if (m.size() != 16) step.fail("matrix", "expected 16 numbers (row-major 4x4)");

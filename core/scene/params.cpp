@@ -126,17 +126,22 @@ Color Params::color(const std::string& key, const Color& fallback) const {
   return has(key) ? color(key) : fallback;
 }
 
-Vec3f Params::vec3(const std::string& key) const {
+Vec3d Params::vec3d(const std::string& key) const {
   const Json& v = value(key);
   if (!v.is_array() || v.size() != 3) fail(key, "expected three numbers, got " + describeJson(v));
-  Vec3f r;
+  Vec3d r;
   for (int i = 0; i < 3; ++i) {
     if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
       fail(key, "expected three numbers, got " + describeJson(v));
-    r[i] = float(v[i].get<double>());
+    r[i] = v[i].get<double>();
   }
   return r;
 }
+Vec3d Params::vec3d(const std::string& key, const Vec3d& fallback) const {
+  return has(key) ? vec3d(key) : fallback;
+}
+
+Vec3f Params::vec3(const std::string& key) const { return Vec3f(vec3d(key)); }
 Vec3f Params::vec3(const std::string& key, const Vec3f& fallback) const {
   return has(key) ? vec3(key) : fallback;
 }

@@ -54,6 +54,9 @@ class Params {
   // Any three finite numbers.
   Vec3f vec3(const std::string& key) const;
   Vec3f vec3(const std::string& key, const Vec3f& fallback) const;
+  // The same in double, for positions that must keep their digits far from the origin.
+  Vec3d vec3d(const std::string& key) const;
+  Vec3d vec3d(const std::string& key, const Vec3d& fallback) const;
   std::vector<double> numbers(const std::string& key) const;  // a list of finite numbers
 
   // Nested objects and lists of objects; their own unread keys are checked by their finish().
