@@ -11,6 +11,7 @@
 #include <chrono>
 #include <thread>
 
+#include "core/bench/accuracy.h"
 #include "core/error.h"
 #include "core/image/image_io.h"
 #include "core/render/output.h"
@@ -86,6 +87,7 @@ py::dict renderScene(PyScene& self, int spp, int threads, py::object progress) {
     if (aov == "albedo") out["albedo"] = channels({"albedo.R", "albedo.G", "albedo.B"});
     if (aov == "normal") out["normal"] = channels({"N.X", "N.Y", "N.Z"});
     if (aov == "depth") out["depth"] = channels({"Z"});
+    if (aov == "variance") out["variance"] = channels({"variance.R", "variance.G", "variance.B"});
   }
   out["report"] = renderReport(*scene, *self.last).dump();
   return out;
@@ -116,6 +118,67 @@ PYBIND11_MODULE(_lancer, m) {
                         const std::vector<std::string>& overrides) {
     return PyScene{std::shared_ptr<Scene>(loadSceneJson(parseJsonText(text, name), name, baseDir, overrides)), nullptr};
   }, py::arg("text"), py::arg("name"), py::arg("base_dir"), py::arg("overrides") = std::vector<std::string>{});
+  m.def("bench_accuracy", [](const std::string& path, const std::vector<std::string>& integrators,
+                             const std::vector<int>& spp, const std::vector<int>& maxDepth,
+                             const std::vector<double>& minContribution, int referenceSpp, int referenceMaxDepth,
+                             double scale, int threads, const std::string& outDir,
+                             const std::vector<std::string>& overrides, py::object log) {
+    AccuracySweep sweep;
+    sweep.integrators = integrators;
+    sweep.spp = spp;
+    sweep.maxDepth = maxDepth;
+    sweep.minContribution = minContribution;
+    sweep.referenceSpp = referenceSpp;
+    sweep.referenceMaxDepth = referenceMaxDepth;
+    sweep.scale = scale;
+    sweep.threads = threads;
+    sweep.outDir = outDir;
+    sweep.overrides = overrides;
+    AccuracyResult r;
+    {
+      py::gil_scoped_release release;
+      r = runAccuracySweep(path, sweep, [&](const std::string& line) {
+        py::gil_scoped_acquire acquire;
+        if (!log.is_none()) log(line);
+      });
+    }
+    py::list rows;
+    for (const AccuracyRow& row : r.rows) {
+      py::dict d;
+      d["integrator"] = row.integrator;
+      d["spp"] = row.spp;
+      d["max_depth"] = row.maxDepth;
+      d["min_contribution"] = row.minContribution;
+      d["seconds"] = row.seconds;
+      d["rmse"] = row.rmse;
+      d["relative_rmse"] = row.relativeRmse;
+      d["rmse_over_mean"] = row.rmseOverMean;
+      d["mean_bias"] = row.meanBias;
+      d["rays"] = row.rays;
+      d["pareto"] = row.pareto;
+      rows.append(d);
+    }
+    py::dict out;
+    out["rows"] = rows;
+    out["csv"] = r.csvPath;
+    out["markdown"] = r.markdownPath;
+    out["plot"] = r.plotPath;
+    out["reference"] = r.referencePath;
+    out["reference_cached"] = r.referenceCached;
+    out["reference_noise"] = r.referenceNoise;
+    out["width"] = r.width;
+    out["height"] = r.height;
+    return out;
+  }, py::arg("path"), py::arg("integrators"), py::arg("spp"), py::arg("max_depth"), py::arg("min_contribution"),
+     py::arg("reference_spp"), py::arg("reference_max_depth"), py::arg("scale"), py::arg("threads"),
+     py::arg("out_dir"), py::arg("overrides"), py::arg("log") = py::none());
+  m.def("read_image", [](const std::string& path) {
+    ImageChannels image = readImage(path);
+    size_t nc = image.channelNames.size();
+    py::array_t<float> out(std::vector<py::ssize_t>{image.height, image.width, py::ssize_t(nc)});
+    std::copy(image.pixels.begin(), image.pixels.end(), out.mutable_data());
+    return py::make_tuple(out, image.channelNames);
+  }, py::arg("path"));
   m.def("write_image", [](py::array_t<float, py::array::c_style | py::array::forcecast> array, const std::string& path) {
     if (array.ndim() != 3 || array.shape(2) != 3) throw Error(path + ": expected an H x W x 3 float array");
     writeRgbImage(array.data(), int(array.shape(1)), int(array.shape(0)), path);

@@ -1,6 +1,7 @@
 #include "core/analysis/effects.h"
 
 #include "core/integrators/integrator.h"
+#include "core/lights/environment_light.h"
 
 #include <set>
 #include <sstream>
@@ -34,6 +35,7 @@ std::string lightLabel(const Light& light, size_t index) {
 Effects analyseEffects(const Scene& scene) {
   Effects e;
   bool lighting = scene.integrator->usesLighting();
+  bool path = scene.integratorSettings.type == "path";
   bool secondary = lighting && scene.integratorSettings.maxDepth >= 2;
   std::string depthNote = lighting ? "max_depth " + std::to_string(scene.integratorSettings.maxDepth) +
                                          " leaves no segment after the camera ray"
@@ -63,9 +65,13 @@ Effects analyseEffects(const Scene& scene) {
     const Light& light = *scene.lights[i];
     bool runs = false;
     std::string why;
+    bool environment = dynamic_cast<const EnvironmentLight*>(&light) != nullptr;
     if (light.isAmbient()) {
-      why = "an ambient light is unshadowed by definition";
+      why = path ? "under path an ambient light is a constant environment (sampled; camera rays do not see it)"
+                 : "an ambient light is unshadowed by definition";
       e.ambient = lighting;
+    } else if (environment && !path) {
+      why = "under '" + scene.integratorSettings.type + "' an environment lights only the rays that leave the scene";
     } else if (!secondary) {
       why = depthNote + " (no direct lighting)";
     } else if (!light.shadows) {
@@ -77,7 +83,7 @@ Effects analyseEffects(const Scene& scene) {
       why = "shadows: true and " + std::to_string(castingShadows) + " object(s) cast shadows";
       if (light.isArea()) why += "; " + std::to_string(light.sampleCount()) + " sample(s) per shading point";
     }
-    if (!light.isAmbient() && secondary) anyDirect = true;
+    if (!light.isAmbient() && secondary && (path || !environment)) anyDirect = true;
     if (light.isArea()) ++areaLights;
     e.shadowRays.push_back(runs);
     anyShadow = anyShadow || runs;
@@ -123,11 +129,36 @@ Effects analyseEffects(const Scene& scene) {
   e.emission = !emissive.empty();
   e.list.push_back({"emission", e.emission,
                     emissive.empty() ? "no emitting surface" : "emission in " + quotedList(emissive)});
-  e.gouraud = !gouraud.empty();
+  e.gouraud = !gouraud.empty() && !path;
   std::string gouraudWhy = gouraud.empty() ? "no mesh asks for shading: gouraud"
                                            : "per-vertex lighting for " + quotedList(gouraud);
   if (!gouraudFallback.empty()) gouraudWhy += "; " + quotedList(gouraudFallback) + " have no vertices and fall back to phong";
+  if (path && !gouraud.empty()) gouraudWhy = "the path integrator shades every hit (gouraud meshes are shaded as phong)";
   e.list.push_back({"gouraud_vertex_lighting", e.gouraud, gouraudWhy});
+  // What the environment and the path integrator call for.
+  size_t environments = environmentLights(scene.lights).size();
+  bool background = !isBlack(scene.background) && environments == 0;
+  std::string envWhy = environments ? std::to_string(environments) + " environment light(s)" : "no environment light";
+  if (path && background) envWhy += "; under path the background is a constant environment lighting the scene";
+  else if (background) envWhy += "; rays that leave the scene see the background";
+  e.list.push_back({"environment", lighting && (environments > 0 || (path && background)), envWhy});
+  bool pathLights = !scene.lights.empty();
+  bool nee = path && secondary && (pathLights || background);
+  e.list.push_back({"next_event_estimation", nee,
+                    !path ? "only the path integrator samples lights with MIS"
+                          : (!secondary ? depthNote
+                                        : (nee ? "one light sample per vertex, MIS (power heuristic) with BSDF sampling"
+                                               : "the scene has no lights"))});
+  bool indirect = path && scene.integratorSettings.maxDepth >= 3;
+  e.list.push_back({"indirect_lighting", indirect,
+                    !path ? "only the path integrator follows diffuse and glossy interreflection"
+                          : (indirect ? "max_depth " + std::to_string(scene.integratorSettings.maxDepth) + ": BSDF-sampled paths"
+                                      : "max_depth " + std::to_string(scene.integratorSettings.maxDepth) + " stops at direct light")});
+  bool roulette = path && scene.integratorSettings.maxDepth > 3;
+  e.list.push_back({"russian_roulette", roulette,
+                    !path ? "the path integrator's termination"
+                          : (roulette ? "from the 4th segment on, and below min_contribution (unbiased)"
+                                      : "max_depth <= 3: every path runs to its end")});
   e.depthOfField = scene.camera->hasLens();
   e.list.push_back({"depth_of_field", e.depthOfField,
                     e.depthOfField ? "the camera has aperture > 0 (thin lens)" : "pinhole camera (aperture 0)"});

@@ -1,6 +1,9 @@
 // lancer's command line:
 //   lancer render SCENE -o OUT.exr [--preview OUT.png] [--spp N] [--threads N] [--set KEY=VALUE ...]
 //   lancer info SCENE [--set KEY=VALUE ...]
+//   lancer bench accuracy SCENE [--out DIR] [--spp 1,4,16,64] [--max-depth 2,3,5,8]
+//        [--min-contribution 0,0.01,0.1] [--integrators whitted,path] [--reference-spp N]
+//        [--reference-max-depth N] [--scale F] [--threads N] [--set KEY=VALUE ...]
 // Exit codes: 0 success, 1 error (one line on stderr), 130 interrupted (SIGINT).
 #include <unistd.h>
 
@@ -9,8 +12,11 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
+#include <type_traits>
 #include <thread>
 
+#include "core/bench/accuracy.h"
 #include "core/cli/progress.h"
 #include "core/error.h"
 #include "core/render/output.h"
@@ -69,6 +75,27 @@ int renderCommand(const std::string& scenePath, const lancer::OutputPaths& paths
   return 0;
 }
 
+template <typename T>
+std::vector<T> parseList(const std::string& text, const char* option) {
+  std::vector<T> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (item.empty()) continue;
+    try {
+      size_t used = 0;
+      T v;
+      if constexpr (std::is_same_v<T, int>) v = std::stoi(item, &used);
+      else v = std::stod(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+      out.push_back(v);
+    } catch (const std::exception&) {
+      throw lancer::Error(std::string(option) + ": expected a comma-separated list of numbers, got '" + text + "'");
+    }
+  }
+  if (out.empty()) throw lancer::Error(std::string(option) + ": empty list");
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,6 +119,23 @@ int main(int argc, char** argv) {
   info->add_option("scene", scenePath, "scene file (JSON)")->required();
   info->add_option("--set", overrides, "override a scene value, e.g. film.width=256");
 
+  auto* bench = app.add_subcommand("bench", "benchmarks");
+  bench->require_subcommand(1);
+  auto* accuracy = bench->add_subcommand("accuracy", "error against time over spp, max_depth, min_contribution and integrator");
+  lancer::AccuracySweep sweep;
+  std::string sppList = "1,4,16,64", depthList = "2,3,5,8", mcList = "0,0.01,0.1", integratorList = "whitted,path";
+  accuracy->add_option("scene", scenePath, "scene file (JSON)")->required();
+  accuracy->add_option("--out", sweep.outDir, "output folder (CSV, markdown, PNG, cache/)");
+  accuracy->add_option("--spp", sppList, "samples per pixel to sweep (comma-separated)");
+  accuracy->add_option("--max-depth", depthList, "max_depth values to sweep");
+  accuracy->add_option("--min-contribution", mcList, "min_contribution values to sweep");
+  accuracy->add_option("--integrators", integratorList, "integrators to sweep");
+  accuracy->add_option("--reference-spp", sweep.referenceSpp, "spp of the converged reference (path)")->check(CLI::PositiveNumber);
+  accuracy->add_option("--reference-max-depth", sweep.referenceMaxDepth, "max_depth of the reference")->check(CLI::PositiveNumber);
+  accuracy->add_option("--scale", sweep.scale, "film resolution factor")->check(CLI::PositiveNumber);
+  accuracy->add_option("--threads", sweep.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  accuracy->add_option("--set", sweep.overrides, "override a scene value, e.g. film.width=256");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -105,6 +149,24 @@ int main(int argc, char** argv) {
 
   try {
     if (*render) return renderCommand(scenePath, paths, spp, threads, overrides);
+    if (*bench) {
+      sweep.spp = parseList<int>(sppList, "--spp");
+      sweep.maxDepth = parseList<int>(depthList, "--max-depth");
+      sweep.minContribution = parseList<double>(mcList, "--min-contribution");
+      sweep.integrators.clear();
+      std::stringstream in(integratorList);
+      for (std::string item; std::getline(in, item, ',');)
+        if (!item.empty()) sweep.integrators.push_back(item);
+      for (int v : sweep.spp)
+        if (v < 1) throw lancer::Error("--spp: expected positive numbers");
+      for (int v : sweep.maxDepth)
+        if (v < 1) throw lancer::Error("--max-depth: expected positive numbers");
+      auto result = lancer::runAccuracySweep(scenePath, sweep, [](const std::string& line) {
+        std::fprintf(stderr, "lancer: %s\n", line.c_str());
+      });
+      std::printf("%s\n%s\n%s\n", result.csvPath.c_str(), result.markdownPath.c_str(), result.plotPath.c_str());
+      return 0;
+    }
     auto scene = lancer::loadSceneFile(scenePath, overrides);
     std::cout << lancer::sceneReport(*scene).dump(2) << std::endl;
     return 0;

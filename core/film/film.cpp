@@ -29,6 +29,10 @@ void Film::add(int x, int y, const CameraSample& s) {
   p.normal += s.normal;
   p.alpha += s.alpha;
   p.depth += s.depth;
+  ++p.count;
+  Color delta = s.radiance - p.mean;
+  p.mean += delta / float(p.count);
+  p.m2 += delta * (s.radiance - p.mean);
 }
 
 ImageChannels Film::resolve(int spp, const std::vector<std::string>& aovs) const {
@@ -36,11 +40,12 @@ ImageChannels Film::resolve(int spp, const std::vector<std::string>& aovs) const
   image.width = width_;
   image.height = height_;
   image.channelNames = {"R", "G", "B", "A"};
-  bool albedo = false, normal = false, depth = false;
+  bool albedo = false, normal = false, depth = false, variance = false;
   for (const std::string& a : aovs) {
     if (a == "albedo") albedo = true, image.channelNames.insert(image.channelNames.end(), {"albedo.R", "albedo.G", "albedo.B"});
     if (a == "normal") normal = true, image.channelNames.insert(image.channelNames.end(), {"N.X", "N.Y", "N.Z"});
     if (a == "depth") depth = true, image.channelNames.push_back("Z");
+    if (a == "variance") variance = true, image.channelNames.insert(image.channelNames.end(), {"variance.R", "variance.G", "variance.B"});
   }
   size_t nc = image.channelNames.size();
   image.pixels.resize(pixels_.size() * nc);
@@ -58,6 +63,10 @@ ImageChannels Film::resolve(int spp, const std::vector<std::string>& aovs) const
       for (int k = 0; k < 3; ++k) out[c++] = len > 0 ? p.normal[k] / len : 0.0f;
     }
     if (depth) out[c++] = p.depth * inv;
+    if (variance) {
+      float n = float(p.count);
+      for (int k = 0; k < 3; ++k) out[c++] = p.count > 1 ? std::max(0.0f, p.m2[k]) / (n * (n - 1)) : 0.0f;
+    }
   }
   return image;
 }

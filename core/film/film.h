@@ -1,4 +1,5 @@
-// Film: per-pixel sums of the camera samples and of the AOVs. Each pixel is owned by
+// Film: per-pixel sums of the camera samples and of the AOVs, and the running variance of
+// the radiance (Welford), for the "variance" AOV. Each pixel is owned by
 // one tile and so by one thread: no atomics. Filters gather: a pixel's samples are
 // drawn from its own filter (filter importance sampling, every weight 1), so the
 // result does not depend on tile boundaries or order.
@@ -19,7 +20,10 @@ class Film {
  public:
   Film(int width, int height);
   void add(int x, int y, const CameraSample& sample);
-  // The averaged image: R,G,B,A then the AOVs asked for (albedo.R/G/B, N.X/Y/Z, Z).
+  // The averaged image: R,G,B,A then the AOVs asked for (albedo.R/G/B, N.X/Y/Z, Z,
+  // variance.R/G/B). "variance" is the estimated variance of the pixel's mean, per channel:
+  // s^2 / n with s^2 the unbiased sample variance of its n radiance samples (0 when n < 2);
+  // its square root is the standard error of the pixel.
   ImageChannels resolve(int spp, const std::vector<std::string>& aovs) const;
   int width() const { return width_; }
   int height() const { return height_; }
@@ -29,6 +33,8 @@ class Film {
     Color radiance, albedo;
     Vec3f normal;
     float alpha = 0, depth = 0;
+    Color mean, m2;  // Welford's running mean and sum of squared deviations of radiance
+    uint32_t count = 0;
   };
   int width_, height_;
   std::vector<Pixel> pixels_;

@@ -15,6 +15,7 @@
 
 #include "core/geometry/triangle_mesh.h"
 #include "core/integrators/integrator.h"
+#include "core/lights/environment_light.h"
 #include "core/math/float_error.h"
 #include "core/math/optics.h"
 #include "core/plugin/registry.h"
@@ -31,6 +32,8 @@ class WhittedIntegrator final : public Integrator {
   void prepare(const Scene& scene) override {
     ambient_ = Color(0.f);
     for (const auto& light : scene.lights) ambient_ += light->ambient();
+    environments_ = environmentLights(scene.lights);
+    background_ = scene.background;
   }
 
   CameraSample trace(const Scene& scene, const Ray& ray, SampleStream& samples,
@@ -56,7 +59,7 @@ class WhittedIntegrator final : public Integrator {
       return Color(0.f);
     }
     RayHit rh;
-    if (!scene.accelerator->intersect(ray, rh)) return scene.background;
+    if (!scene.accelerator->intersect(ray, rh)) return leaves(ray);
     Shading s = shade(scene, ray, rh);
     const Material& m = *s.object->material;
     if (firstHit) {
@@ -75,9 +78,10 @@ class WhittedIntegrator final : public Integrator {
     if (scene.effects.ambient) surface += m.diffuse(s.sc) * ambient_;
 
     Color surfaceWeight = weight * (1 - t);
-    Color kr = scene.effects.reflection ? m.kr.eval(s.sc.texture) : Color(0.f);
+    Color kr(0.f), kt(0.f);
+    if (scene.effects.reflection || scene.effects.refraction) m.whittedWeights(s.sc, kr, kt);
+    if (!scene.effects.reflection) kr = Color(0.f);
     if (scene.effects.refraction) {
-      Color kt = m.kt.eval(s.sc.texture);
       if (!isBlack(kt)) {
         // Entering through the side of the geometric normal bends by 1 / ior.
         float eta = s.frontFace ? 1 / m.ior : m.ior;
@@ -120,7 +124,7 @@ class WhittedIntegrator final : public Integrator {
     Vec3f ng = s.frontFace ? s.hit.ng : -s.hit.ng;
     Vec3f ns = s.object->shading == ShadingMode::Flat ? s.hit.ng : s.hit.ns;
     ns = faceForward(ns, ng);
-    s.sc = ShadingContext{s.hit.p, ns, ng, wo, TextureQuery{s.hit.p, s.hit.objectP, s.hit.uv}};
+    s.sc = ShadingContext{s.hit.p, ns, ng, wo, TextureQuery{s.hit.p, s.hit.objectP, s.hit.uv}, s.frontFace};
     return s;
   }
 
@@ -228,7 +232,18 @@ class WhittedIntegrator final : public Integrator {
     return transmittance;
   }
 
+  // A ray that leaves the scene sees the environment lights, or else the background.
+  Color leaves(const Ray& ray) const {
+    if (environments_.empty()) return background_;
+    Color sum(0.f);
+    Vec3f d = normalize(ray.direction);
+    for (const EnvironmentLight* e : environments_) sum += e->eval(d);
+    return sum;
+  }
+
   Color ambient_;
+  Color background_;
+  std::vector<const EnvironmentLight*> environments_;
 };
 
 }  // namespace

@@ -15,6 +15,7 @@ class AreaLight final : public Light {
   bool sample(const Vec3f& p, SampleStream& samples, LightSample& out) const override;
   int sampleCount() const override { return samples_; }
   bool isArea() const override { return true; }
+  const Shape* shape() const { return shape_; }  // the emitting surface (path: MIS of hits on it)
 
  private:
   const Shape* shape_;

@@ -6,10 +6,18 @@
 //       term at O.H when ior is given instead of ks
 //   G = min(1, 2 (N.H)(N.O) / (O.H), 2 (N.H)(N.L) / (O.H))  (Torrance-Sparrow V-cavities)
 // Keys: kd, ks (or ior), roughness, and the common kr, kt, emission, two_sided, transparency.
+//
+// Under path: lobes diffuse (cosine sampled), specular (the half vector drawn from
+// D(h) cos(theta_h), the exact Beckmann sampler), kr mirror and kt transmission, chosen in
+// proportion to kd, the specular weight (the mean of F0, at least a quarter of the smooth
+// lobes' share when kd > 0, so that highlights are not starved), kr and kt.
+#include <algorithm>
 #include <cmath>
 
 #include "core/materials/material.h"
+#include "core/math/optics.h"
 #include "core/plugin/registry.h"
+#include "core/sampling/warps.h"
 #include "core/scene/build_context.h"
 
 namespace lancer {
@@ -55,7 +63,79 @@ class CookTorranceMaterial final : public Material {
   Color diffuse(const ShadingContext& sc) const override { return kd_.eval(sc.texture); }
   bool usesTextures() const override { return Material::usesTextures() || kd_.texture || ks_.texture; }
 
+  float pdf(const ShadingContext& sc, const Vec3f& wi) const override { return smoothPdf(sc, wi, lobes(sc)); }
+
+  bool sample(const ShadingContext& sc, float uLobe, Vec2f u, BsdfSample& out) const override {
+    Lobes l = lobes(sc);
+    if (l.total <= 0) return false;
+    float x = uLobe * l.total;
+    if (x < l.w[0] + l.w[1]) {
+      Vec3f wi;
+      if (x < l.w[0]) {
+        wi = Frame(sc.n).toWorld(squareToCosineHemisphere(u));
+      } else {
+        // Beckmann: tan^2(theta_h) = -m^2 log(1 - u), density D(h) cos(theta_h).
+        float tan2 = -roughness_ * roughness_ * std::log(1 - u.x);
+        float cosH = 1 / std::sqrt(1 + tan2), sinH = std::sqrt(std::max(0.0f, 1 - cosH * cosH));
+        float phi = 2 * kPi * u.y;
+        Vec3f h = Frame(sc.n).toWorld({sinH * std::cos(phi), sinH * std::sin(phi), cosH});
+        if (dot(sc.wo, h) <= 0) return false;
+        wi = reflectDirection(sc.wo, h);
+      }
+      float cosTheta = dot(sc.n, wi);
+      if (cosTheta <= 0 || dot(sc.ng, wi) <= 0) return false;
+      out.wi = wi;
+      out.pdf = smoothPdf(sc, wi, l);
+      if (!(out.pdf > 0)) return false;
+      out.weight = brdf(sc, wi) * (cosTheta / out.pdf);
+      out.delta = out.transmission = false;
+      out.etaScale = 1;
+      return true;
+    }
+    int which = x < l.w[0] + l.w[1] + l.w[2] ? 0 : 1;
+    sampleIdealLobe(sc, which, which == 0 ? l.kr : l.kt, l.w[2 + which] / l.total, out);
+    return true;
+  }
+
  private:
+  struct Lobes {
+    float w[4] = {0, 0, 0, 0};  // diffuse, specular, mirror, transmission
+    float total = 0;
+    Color kr, kt;
+  };
+  Lobes lobes(const ShadingContext& sc) const {
+    Lobes l;
+    l.w[0] = channelMean(kd_.eval(sc.texture));
+    float f0 = exactFresnel_ ? fresnelDielectric(1.0f, ior) : channelMean(ks_.eval(sc.texture));
+    // At least 1/4 of the smooth lobes' share; never 0 (Schlick is > 0 at grazing even for F0 = 0).
+    l.w[1] = std::max({f0, l.w[0] / 3, 0.01f});
+    l.kr = kr.eval(sc.texture);
+    l.kt = kt.eval(sc.texture);
+    l.w[2] = channelMean(l.kr);
+    l.w[3] = channelMean(l.kt);
+    l.total = l.w[0] + l.w[1] + l.w[2] + l.w[3];
+    return l;
+  }
+  float smoothPdf(const ShadingContext& sc, const Vec3f& wi, const Lobes& l) const {
+    if (l.total <= 0 || dot(sc.ng, wi) <= 0 || dot(sc.n, wi) <= 0) return 0;
+    float p = 0;
+    if (l.w[0] > 0) p += l.w[0] * cosineHemispherePdf(dot(sc.n, wi));
+    if (l.w[1] > 0) {
+      Vec3f h = wi + sc.wo;
+      float len = length(h);
+      if (len > 0) {
+        h = h / len;
+        float nh = dot(sc.n, h), oh = dot(sc.wo, h);
+        if (nh > 0 && oh > 0) {
+          float m2 = roughness_ * roughness_, cos2 = nh * nh;
+          float d = std::exp(-(1 - cos2) / cos2 / m2) / (kPi * m2 * cos2 * cos2);
+          p += l.w[1] * d * nh / (4 * oh);
+        }
+      }
+    }
+    return p / l.total;
+  }
+
   ColorInput kd_, ks_;
   float roughness_ = 0.3f;
   bool exactFresnel_ = false;

@@ -2,17 +2,64 @@
 
 #include <cmath>
 
+#include "core/math/optics.h"
+#include "core/sampling/warps.h"
 #include "core/scene/build_context.h"
 
 namespace lancer {
 
 bool Material::usesTextures() const { return kr.texture || kt.texture; }
 
-void Material::readCommon(const Params& params, BuildContext& context) {
+Color Material::eval(const ShadingContext& sc, const Vec3f& wi) const {
+  if (dot(sc.n, wi) <= 0 || dot(sc.ng, wi) <= 0) return Color(0.f);
+  return brdf(sc, wi);
+}
+
+float Material::pdf(const ShadingContext& sc, const Vec3f& wi) const {
+  if (dot(sc.ng, wi) <= 0) return 0;
+  return cosineHemispherePdf(dot(sc.n, wi));
+}
+
+bool Material::sample(const ShadingContext& sc, float, Vec2f u, BsdfSample& out) const {
+  Frame frame(sc.n);
+  Vec3f wi = frame.toWorld(squareToCosineHemisphere(u));
+  float cosTheta = dot(sc.n, wi);
+  if (cosTheta <= 0 || dot(sc.ng, wi) <= 0) return false;
+  out.wi = wi;
+  out.pdf = cosineHemispherePdf(cosTheta);
+  out.weight = brdf(sc, wi) * (cosTheta / out.pdf);
+  out.delta = false;
+  out.transmission = false;
+  out.etaScale = 1;
+  return !isBlack(out.weight);
+}
+
+void Material::whittedWeights(const ShadingContext& sc, Color& mirror, Color& transmit) const {
+  mirror = kr.eval(sc.texture);
+  transmit = kt.eval(sc.texture);
+}
+
+void Material::sampleIdealLobe(const ShadingContext& sc, int which, const Color& weight, float probability,
+                               BsdfSample& out) const {
+  out.delta = true;
+  out.pdf = probability;
+  out.weight = weight / probability;
+  out.etaScale = 1;
+  out.transmission = false;
+  if (which == 1) {
+    float eta = sc.frontFace ? 1 / ior : ior;  // n_incident / n_transmitted
+    Vec3f wt;
+    if (refractDirection(sc.wo, sc.n, eta, wt)) {
+      out.wi = wt;
+      out.transmission = true;
+      return;
+    }
+  }
+  out.wi = reflectDirection(sc.wo, sc.n);
+}
+
+void Material::readSurfaceCommon(const Params& params) {
   name = params.string("name", "");
-  kr = readColorInput(params, "kr", Color(0.f), context);
-  kt = readColorInput(params, "kt", Color(0.f), context);
-  ior = float(params.positive("ior", 1.5));
   emission = params.color("emission", Color(0.f));
   twoSided = params.boolean("two_sided", false);
   if (params.has("transparency")) {
@@ -34,6 +81,14 @@ void Material::readCommon(const Params& params, BuildContext& context) {
   }
 }
 
+void Material::readCommon(const Params& params, BuildContext& context) {
+  name = params.string("name", "");
+  kr = readColorInput(params, "kr", Color(0.f), context);
+  kt = readColorInput(params, "kt", Color(0.f), context);
+  ior = float(params.positive("ior", 1.5));
+  readSurfaceCommon(params);  // emission, two_sided, transparency
+}
+
 float fresnelDielectric(float cosThetaI, float eta) {
   cosThetaI = std::clamp(cosThetaI, -1.0f, 1.0f);
   if (cosThetaI < 0) {  // leaving the medium
@@ -46,6 +101,27 @@ float fresnelDielectric(float cosThetaI, float eta) {
   float rParallel = (eta * cosThetaI - cosT) / (eta * cosThetaI + cosT);
   float rPerpendicular = (cosThetaI - eta * cosT) / (cosThetaI + eta * cosT);
   return 0.5f * (rParallel * rParallel + rPerpendicular * rPerpendicular);
+}
+
+Color fresnelConductor(float cosThetaI, const Color& eta, const Color& k) {
+  // PBRT's FrConductor (after Born & Wolf), with a^2 + b^2 = |n^2 - sin^2|.
+  float c = std::clamp(cosThetaI, 0.0f, 1.0f);
+  float c2 = c * c, s2 = 1 - c2;
+  Color out;
+  for (int i = 0; i < 3; ++i) {
+    float e2 = eta[i] * eta[i], k2 = k[i] * k[i];
+    float t0 = e2 - k2 - s2;
+    float a2b2 = std::sqrt(std::max(0.0f, t0 * t0 + 4 * e2 * k2));
+    float t1 = a2b2 + c2;
+    float a = std::sqrt(std::max(0.0f, 0.5f * (a2b2 + t0)));
+    float t2 = 2 * c * a;
+    float rs = (t1 - t2) / (t1 + t2);
+    float t3 = c2 * a2b2 + s2 * s2;
+    float t4 = t2 * s2;
+    float rp = rs * (t3 - t4) / (t3 + t4);
+    out[i] = t1 + t2 > 0 ? std::clamp(0.5f * (rp + rs), 0.0f, 1.0f) : 1.0f;
+  }
+  return out;
 }
 
 }  // namespace lancer

@@ -1,5 +1,13 @@
 // Materials: the BRDF of a surface, the same function under every integrator, plus
 // the keys every material shares (kr, kt, ior, emission, two_sided, transparency).
+//
+// Two views of one material:
+//   - whitted: brdf() for direct light, and the ideal mirror and transmission weights of
+//     whittedWeights() (kr, kt of the scene by default) for its recursion;
+//   - path: the full scattering function as lobes that can be sampled (sample()), and its
+//     non-delta part evaluated (eval(), pdf()) for light sampling and MIS. brdf() is the
+//     non-delta reflection part in both views, so both integrators see the same BRDF.
+// See docs/path_tracing.md for how each material maps to each integrator.
 #pragma once
 #include <string>
 
@@ -14,6 +22,19 @@ class BuildContext;
 struct ShadingContext {
   Vec3f p, n, ng, wo;
   TextureQuery texture;
+  // Whether wo is on the side of the shape's outward (geometric) normal: a ray entering a
+  // transmissive object sees frontFace true. Interfaces with an ior need it.
+  bool frontFace = true;
+};
+
+// One direction drawn from a material's scattering function (path integrator).
+struct BsdfSample {
+  Vec3f wi;          // unit, world space, away from the surface
+  Color weight;      // f |cos(theta_i)| / pdf; for delta lobes, the lobe's weight / its probability
+  float pdf = 0;     // density in solid angle of the non-delta part; for delta lobes the lobe's probability
+  bool delta = false;         // an ideal mirror or refraction: no light sampling competes with it (no MIS)
+  bool transmission = false;  // wi leaves on the other side of the surface
+  float etaScale = 1;         // the factor (n_t / n_i)^2 by which weight was divided for radiance; RR undoes it
 };
 
 // The seed's transparency: a constant t, or for curved surfaces (Kay and Greenberg)
@@ -44,6 +65,26 @@ class Material {
   virtual Color diffuse(const ShadingContext& sc) const = 0;
   virtual bool usesTextures() const;
 
+  // --- The path integrator's view (defaults: the BRDF sampled by the cosine) ---
+  // The non-delta part of the BSDF, any wi (reflection and transmission; no cosine).
+  // Default: brdf() when wi lies above both the shading and the geometric normal, else 0.
+  virtual Color eval(const ShadingContext& sc, const Vec3f& wi) const;
+  // The density in solid angle with which sample() returns wi (its non-delta part),
+  // including the probability of choosing the lobes that produce it.
+  virtual float pdf(const ShadingContext& sc, const Vec3f& wi) const;
+  // Draws wi; uLobe picks a lobe, u the direction within it. False: the path is absorbed
+  // (no lobe, or a direction below the geometric surface).
+  virtual bool sample(const ShadingContext& sc, float uLobe, Vec2f u, BsdfSample& out) const;
+  // False when the material has only delta lobes here: light sampling would find nothing.
+  virtual bool hasSmoothLobes(const ShadingContext&) const { return true; }
+  // The albedo AOV under path (denoisers): diffuse() by default; 1 for glass, the
+  // normal-incidence Fresnel for metals.
+  virtual Color albedo(const ShadingContext& sc) const { return diffuse(sc); }
+  // --- The whitted integrator's view ---
+  // The mirror and transmission weights at this hit. Default: the kr and kt keys.
+  // dielectric: Fresnel F and 1 - F per hit; conductor: its Fresnel (smooth only).
+  virtual void whittedWeights(const ShadingContext& sc, Color& mirror, Color& transmit) const;
+
   ColorInput kr, kt;
   float ior = 1.5f;
   Color emission;
@@ -54,6 +95,14 @@ class Material {
  protected:
   // Reads the shared keys; subclasses call it from their constructor.
   void readCommon(const Params& params, BuildContext& context);
+  // The physically based materials (diffuse, dielectric, conductor) read only these:
+  // name, emission, two_sided, transparency (they have no kr, kt).
+  void readSurfaceCommon(const Params& params);
+  // The ideal lobes of the kr and kt keys under path (phong, cook_torrance): a mirror of
+  // weight kr, and a refraction through ior of weight kt (no Fresnel; under total
+  // internal reflection the kt lobe mirrors, as whitted does). `which` 0 = kr, 1 = kt.
+  void sampleIdealLobe(const ShadingContext& sc, int which, const Color& weight, float probability,
+                       BsdfSample& out) const;
 };
 
 // Emits `radiance` and reflects nothing: the visible surface of an `area` light.
@@ -65,9 +114,18 @@ class EmitterMaterial final : public Material {
   }
   Color brdf(const ShadingContext&, const Vec3f&) const override { return Color(0.f); }
   Color diffuse(const ShadingContext&) const override { return Color(0.f); }
+  Color eval(const ShadingContext&, const Vec3f&) const override { return Color(0.f); }
+  float pdf(const ShadingContext&, const Vec3f&) const override { return 0; }
+  bool sample(const ShadingContext&, float, Vec2f, BsdfSample&) const override { return false; }
+  bool hasSmoothLobes(const ShadingContext&) const override { return false; }
 };
 
 // Fresnel reflectance of a dielectric interface for unpolarised light; eta = n_t / n_i.
 float fresnelDielectric(float cosThetaI, float eta);
+// Fresnel reflectance of a conductor (complex index eta + i k relative to the outside) for
+// unpolarised light, per channel; cosThetaI in [0, 1].
+Color fresnelConductor(float cosThetaI, const Color& eta, const Color& k);
+// The mean of the three channels: the weight by which path picks lobes.
+inline float channelMean(const Color& c) { return (c.x + c.y + c.z) * (1.0f / 3.0f); }
 
 }  // namespace lancer

@@ -5,10 +5,18 @@
 //   f = kd / pi + ks (n + 8) / (8 pi) cos^n(alpha),  alpha between N and H = (wi + wo) / |wi + wo|.
 // Keys: kd, ks (colours or textures), shininess n, highlight ("phong" | "blinn"), and the
 // common kr, kt, ior, emission, two_sided, transparency. kd + ks + kr + kt may not exceed 1.
+//
+// Under path the four lobes (diffuse, glossy, kr mirror, kt transmission) are chosen in
+// proportion to the means of their weights, without Fresnel. The diffuse lobe is sampled
+// by the cosine, the glossy one exactly (cos^n about the mirror direction for "phong", the
+// half vector by cos^n about N for "blinn"); a smooth sample's weight is the whole
+// f cos / (mixture pdf) (one-sample MIS between the two smooth lobes).
 #include <cmath>
 
 #include "core/materials/material.h"
+#include "core/math/optics.h"
 #include "core/plugin/registry.h"
+#include "core/sampling/warps.h"
 #include "core/scene/build_context.h"
 
 namespace lancer {
@@ -54,7 +62,81 @@ class PhongMaterial final : public Material {
   Color diffuse(const ShadingContext& sc) const override { return kd_.eval(sc.texture); }
   bool usesTextures() const override { return Material::usesTextures() || kd_.texture || ks_.texture; }
 
+  bool hasSmoothLobes(const ShadingContext&) const override { return !kd_.isZero() || !ks_.isZero(); }
+
+  float pdf(const ShadingContext& sc, const Vec3f& wi) const override {
+    Lobes l = lobes(sc);
+    return smoothPdf(sc, wi, l);
+  }
+
+  bool sample(const ShadingContext& sc, float uLobe, Vec2f u, BsdfSample& out) const override {
+    Lobes l = lobes(sc);
+    if (l.total <= 0) return false;
+    float x = uLobe * l.total;
+    if (x < l.w[0] + l.w[1]) {
+      Vec3f wi;
+      if (x < l.w[0]) {
+        wi = Frame(sc.n).toWorld(squareToCosineHemisphere(u));
+      } else if (blinn_) {
+        Vec3f h = Frame(sc.n).toWorld(squareToCosinePower(u, shininess_));
+        if (dot(sc.wo, h) <= 0) return false;
+        wi = reflectDirection(sc.wo, h);
+      } else {
+        wi = Frame(reflectDirection(sc.wo, sc.n)).toWorld(squareToCosinePower(u, shininess_));
+      }
+      float cosTheta = dot(sc.n, wi);
+      if (cosTheta <= 0 || dot(sc.ng, wi) <= 0) return false;
+      out.wi = wi;
+      out.pdf = smoothPdf(sc, wi, l);
+      if (!(out.pdf > 0)) return false;
+      out.weight = brdf(sc, wi) * (cosTheta / out.pdf);
+      out.delta = out.transmission = false;
+      out.etaScale = 1;
+      return true;
+    }
+    int which = x < l.w[0] + l.w[1] + l.w[2] ? 0 : 1;
+    sampleIdealLobe(sc, which, which == 0 ? l.kr : l.kt, l.w[2 + which] / l.total, out);
+    return dot(sc.ng, out.wi) != 0;
+  }
+
  private:
+  struct Lobes {
+    float w[4] = {0, 0, 0, 0};  // diffuse, glossy, mirror, transmission
+    float total = 0;
+    Color kr, kt;
+  };
+  Lobes lobes(const ShadingContext& sc) const {
+    Lobes l;
+    l.w[0] = channelMean(kd_.eval(sc.texture));
+    l.w[1] = channelMean(ks_.eval(sc.texture));
+    l.kr = kr.eval(sc.texture);
+    l.kt = kt.eval(sc.texture);
+    l.w[2] = channelMean(l.kr);
+    l.w[3] = channelMean(l.kt);
+    l.total = l.w[0] + l.w[1] + l.w[2] + l.w[3];
+    return l;
+  }
+  float smoothPdf(const ShadingContext& sc, const Vec3f& wi, const Lobes& l) const {
+    if (l.total <= 0 || dot(sc.ng, wi) <= 0 || dot(sc.n, wi) <= 0) return 0;
+    float p = 0;
+    if (l.w[0] > 0) p += l.w[0] * cosineHemispherePdf(dot(sc.n, wi));
+    if (l.w[1] > 0) {
+      float lobe;
+      if (blinn_) {
+        Vec3f h = wi + sc.wo;
+        float len = length(h);
+        if (len == 0) return p / l.total;
+        h = h / len;
+        float oh = dot(sc.wo, h);
+        lobe = oh > 0 ? cosinePowerPdf(dot(sc.n, h), shininess_) / (4 * oh) : 0.0f;
+      } else {
+        lobe = cosinePowerPdf(dot(reflectDirection(sc.wo, sc.n), wi), shininess_);
+      }
+      p += l.w[1] * lobe;
+    }
+    return p / l.total;
+  }
+
   ColorInput kd_, ks_;
   float shininess_ = 20;
   bool blinn_ = false;

@@ -97,10 +97,10 @@ void readFilm(const Params& p, FilmSettings& film) {
     film.aovs.clear();
     for (size_t i = 0; i < list.size(); ++i) {
       std::string key = "aovs[" + std::to_string(i) + "]";
-      if (!list[i].is_string()) p.fail(key, "expected one of 'albedo', 'normal', 'depth', got " + describeJson(list[i]));
+      if (!list[i].is_string()) p.fail(key, "expected one of 'albedo', 'normal', 'depth', 'variance', got " + describeJson(list[i]));
       std::string name = list[i].get<std::string>();
-      if (name != "albedo" && name != "normal" && name != "depth")
-        p.fail(key, "expected one of 'albedo', 'normal', 'depth', got '" + name + "'");
+      if (name != "albedo" && name != "normal" && name != "depth" && name != "variance")
+        p.fail(key, "expected one of 'albedo', 'normal', 'depth', 'variance', got '" + name + "'");
       film.aovs.push_back(name);
     }
   }

@@ -17,7 +17,7 @@ from . import _lancer
 from ._lancer import LancerError
 
 __version__ = _lancer.__version__
-__all__ = ["load", "Scene", "Image", "write_image", "LancerError"]
+__all__ = ["load", "Scene", "Image", "write_image", "read_image", "bench_accuracy", "LancerError"]
 
 
 class Image(np.ndarray):
@@ -118,6 +118,34 @@ def load(scene, base_dir=None, overrides=()):
         base = os.fspath(base_dir) if base_dir is not None else os.getcwd()
         return Scene(_load_dict(scene, "<dict>", base, overrides))
     return Scene(_lancer.load_file(os.fspath(scene), overrides))
+
+
+def bench_accuracy(scene, out_dir="out/accuracy", integrators=("whitted", "path"), spp=(1, 4, 16, 64),
+                   max_depth=(2, 3, 5, 8), min_contribution=(0.0, 0.01, 0.1), reference_spp=1024,
+                   reference_max_depth=16, scale=1.0, threads=0, overrides=(), log=None):
+    """Accuracy against time (the function behind `lancer bench accuracy SCENE`): renders
+    the scene file at every combination of integrators x spp x max_depth x
+    min_contribution, measures the relative RMSE of each against a converged path-traced
+    reference (cached in out_dir/cache/), and writes out_dir/accuracy.csv, accuracy.md and
+    accuracy.png (log-log error against time, Pareto front marked). Returns a dict with
+    "rows" (one dict per setting, sorted by time, "pareto" True on the front) and the paths.
+    log(line) receives progress lines."""
+    return _lancer.bench_accuracy(os.fspath(scene), list(integrators), [int(s) for s in spp],
+                                  [int(d) for d in max_depth], [float(m) for m in min_contribution],
+                                  int(reference_spp), int(reference_max_depth), float(scale), int(threads),
+                                  os.fspath(out_dir), list(overrides), log)
+
+
+def read_image(path, channels=None):
+    """Reads an image through OIIO as float32 H x W x C. channels: a list of channel
+    names to return (e.g. ["R", "G", "B"]), default all; the names are in
+    read_image.last_channels after each call."""
+    data, names = _lancer.read_image(os.fspath(path))
+    read_image.last_channels = list(names)
+    if channels is None:
+        return np.asarray(data)
+    index = [names.index(c) for c in channels]
+    return np.asarray(data)[..., index]
 
 
 def write_image(array, path):

@@ -1,0 +1,77 @@
+"""The peer benchmark's scenes, as lancer scene dicts (converted for Mitsuba by convert.py).
+
+  cornell      scenes/cornell.json: the Cornell box, published geometry and RGB reflectances
+  whitted      whitted_path.json: scenes/whitted.json re-expressed for path tracing (glass ->
+               dielectric, mirror -> aluminium conductor, floor -> diffuse checker; the
+               ambient light dropped, the background kept as a constant environment)
+  whitted_box  the same with a box pixel filter: lancer importance-samples its pixel filter
+               (each pixel averages its own samples) while Mitsuba splats every sample into
+               all pixels under its filter; with the 2-pixel Gaussian that gives Mitsuba's
+               pixels pi times more (correlated) samples and ~1/pi the variance at equal spp.
+               The box filter makes the two estimators the same per pixel.
+  spheres10k   10,000 small spheres (diffuse in six colours, rough gold, smooth chrome) on a
+               floor under an area light and a dim sky, generated with a fixed seed
+  envmap       scenes/envmap.json: the lat-long sky with diffuse, rough gold, glass, chrome
+"""
+import json
+import pathlib
+
+import numpy as np
+
+REPO = pathlib.Path(__file__).resolve().parents[3]
+HERE = pathlib.Path(__file__).resolve().parent
+
+
+def spheres10k(n=10000, seed=7):
+    rng = np.random.default_rng(seed)
+    side = int(np.ceil(np.sqrt(n)))
+    spacing = 0.11
+    ij = np.stack(np.meshgrid(np.arange(side), np.arange(side), indexing="ij"), -1).reshape(-1, 2)[:n]
+    jitter = rng.uniform(-0.025, 0.025, size=(n, 2))
+    xz = (ij - (side - 1) / 2) * spacing + jitter
+    radius = rng.uniform(0.03, 0.05, size=n)
+    lift = rng.uniform(0.0, 0.15, size=n)
+    kinds = rng.choice(8, size=n, p=[0.14, 0.14, 0.14, 0.14, 0.14, 0.1, 0.1, 0.1])
+    colours = [[0.8, 0.2, 0.15], [0.2, 0.6, 0.25], [0.2, 0.3, 0.8], [0.85, 0.75, 0.2], [0.8, 0.8, 0.8]]
+    materials = {f"c{k}": {"type": "diffuse", "reflectance": c} for k, c in enumerate(colours)}
+    materials["gold"] = {"type": "conductor", "eta": [0.143, 0.374, 1.442], "k": [3.983, 2.385, 1.603], "roughness": 0.3}
+    materials["chrome"] = {"type": "conductor", "eta": [3.1, 3.1, 2.4], "k": [3.3, 3.3, 3.1]}
+    materials["teal"] = {"type": "diffuse", "reflectance": [0.1, 0.5, 0.5]}
+    materials["floor"] = {"type": "diffuse", "reflectance": 0.5}
+    names = ["c0", "c1", "c2", "c3", "c4", "gold", "chrome", "teal"]
+    objects = [{"type": "quad", "name": "floor", "material": "floor", "corner": [-8, 0, 8], "edge_u": [16, 0, 0],
+                "edge_v": [0, 0, -16]}]
+    for (x, z), r, h, k in zip(xz, radius, lift, kinds):
+        objects.append({"type": "sphere", "center": [round(float(x), 5), round(float(r + h), 5), round(float(z), 5)],
+                        "radius": round(float(r), 5), "material": names[k]})
+    return {
+        "lancer": 1,
+        "camera": {"type": "perspective", "position": [0, 5.5, 9.5], "look_at": [0, 0.2, 0.5], "up": [0, 1, 0], "fov": 40},
+        "film": {"width": 320, "height": 240, "spp": 16, "seed": 0, "filter": "box"},
+        "background": [0.05, 0.07, 0.1],
+        "integrator": {"type": "path", "max_depth": 6},
+        "lights": [{"type": "area", "name": "panel", "radiance": [12, 11, 9],
+                    "shape": {"type": "quad", "corner": [-2, 6, -2], "edge_u": [0, 0, 4], "edge_v": [4, 0, 0]}}],
+        "materials": materials,
+        "objects": objects,
+    }
+
+
+def load(name):
+    """(scene dict, base_dir) of a benchmark scene."""
+    if name == "cornell":
+        return json.loads((REPO / "scenes" / "cornell.json").read_text()), REPO / "scenes"
+    if name == "whitted":
+        return json.loads((HERE / "whitted_path.json").read_text()), HERE
+    if name == "whitted_box":
+        scene = json.loads((HERE / "whitted_path.json").read_text())
+        scene["film"]["filter"] = "box"
+        return scene, HERE
+    if name == "spheres10k":
+        return spheres10k(), HERE
+    if name == "envmap":
+        return json.loads((REPO / "scenes" / "envmap.json").read_text()), REPO / "scenes"
+    raise KeyError(name)
+
+
+NAMES = ["cornell", "whitted", "whitted_box", "spheres10k", "envmap"]

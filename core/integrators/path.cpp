@@ -1,0 +1,320 @@
+// "path": unbiased path tracing (Kajiya 1986) with next-event estimation and multiple
+// importance sampling (Veach 1997, power heuristic), Russian roulette after depth 3.
+//
+// At each surface: its emission (MIS-weighted against the light sampling of the vertex
+// before, unless that vertex was a delta lobe or the camera); then, while segments remain,
+// one light sample (a light chosen uniformly among the scene's lights and environments,
+// a shadow ray; MIS-weighted against BSDF sampling for area lights and environments, full
+// weight for point, spot and directional lights), and one BSDF sample that continues the
+// path. Rays that leave the scene see the environment lights, MIS-weighted likewise.
+//
+// max_depth counts segments, the camera ray included, as Mitsuba does: 1 shows emitters
+// seen directly, 2 adds direct light (light samples from the first hit and BSDF rays that
+// reach an emitter), and so on. Shadow rays do not count.
+//
+// The contract's other lights under path:
+//   ambient     a constant environment of that radiance that camera rays do not see;
+//   background  when no environment light is present, the radiance of every ray that
+//               leaves the scene: a constant environment (sampled as one) that camera
+//               rays do see;
+//   transparency  a null event: the path continues straight on with probability t and
+//               scatters with probability 1 - t; it counts no segment (at most 64 in a row)
+//               and shadow rays pass such surfaces attenuated by t, as under whitted.
+// Russian roulette: from the 4th segment on, a path continues with probability
+// q = min(0.95, max(throughput * eta^2)); and at any depth, a path whose throughput (largest
+// channel) falls below min_contribution continues with probability throughput /
+// min_contribution. Both divide the throughput by q, so neither adds bias.
+#include <cmath>
+
+#include "core/integrators/integrator.h"
+#include "core/lights/area_light.h"
+#include "core/lights/environment_light.h"
+#include "core/math/float_error.h"
+#include "core/plugin/registry.h"
+#include "core/sampling/warps.h"
+#include "core/scene/build_context.h"
+
+namespace lancer {
+
+namespace {
+
+class PathIntegrator final : public Integrator {
+ public:
+  explicit PathIntegrator(const Params& params) { readCommon(params); }
+
+  void prepare(const Scene& scene) override {
+    entries_.clear();
+    objectLight_.assign(scene.objects.size(), -1);
+    envs_ = environmentLights(scene.lights);
+    Color ambient(0.f);
+    for (size_t i = 0; i < scene.lights.size(); ++i) {
+      const Light& light = *scene.lights[i];
+      if (light.isAmbient()) {
+        ambient += light.ambient();
+        continue;
+      }
+      Entry e;
+      e.light = &light;
+      e.shadowTest = i < scene.effects.shadowRays.size() ? scene.effects.shadowRays[i] : light.shadows;
+      e.mis = light.shadows;
+      if (auto* env = dynamic_cast<const EnvironmentLight*>(&light)) {
+        if (env->isBlack()) continue;
+        e.env = env;
+      } else if (auto* area = dynamic_cast<const AreaLight*>(&light)) {
+        e.area = area;
+        e.areaInv = area->shape()->area() > 0 ? 1 / area->shape()->area() : 0.0f;
+      }
+      entries_.push_back(e);
+    }
+    // The constant environments: ambient (hidden from the camera) and the background
+    // (when there is no environment light), sampled as one light.
+    background_ = envs_.empty() ? scene.background : Color(0.f);
+    constantAll_ = background_ + ambient;
+    constant_.reset();
+    if (!isBlack(constantAll_)) {
+      constant_ = std::make_unique<EnvironmentLight>(constantAll_);
+      Entry e;
+      e.light = constant_.get();
+      e.env = constant_.get();
+      e.constant = true;
+      e.shadowTest = true;
+      entries_.push_back(e);
+    }
+    for (size_t k = 0; k < entries_.size(); ++k) {
+      if (!entries_[k].area) continue;
+      for (const SceneObject& o : scene.objects)
+        if (o.shape.get() == entries_[k].area->shape()) objectLight_[o.geomId] = int(k);
+    }
+    selectPdf_ = entries_.empty() ? 0.0f : 1.0f / float(entries_.size());
+  }
+
+  CameraSample trace(const Scene& scene, const Ray& cameraRay, SampleStream& samples,
+                     RayCounters& counters) const override {
+    CameraSample out;
+    ++counters.camera;
+    Color result(0.f), beta(1.f);
+    float etaProduct = 1;
+    Ray ray = cameraRay;
+    int depth = 1;          // segments traced so far, the current one included
+    bool prevDelta = true;  // the camera, or a delta lobe: emitters count fully
+    float prevPdf = 0;
+    Vec3f prevP;
+    int nulls = 0;
+    bool firstHit = true;
+
+    for (;;) {
+      if (!isValidRay(ray)) {
+        ++counters.invalid;
+        break;
+      }
+      RayHit rh;
+      // Camera rays may come unnormalised; every later direction is unit already.
+      Vec3f dir = depth == 1 && nulls == 0 ? normalize(ray.direction) : ray.direction;
+      if (!scene.accelerator->intersect(ray, rh)) {
+        result += beta * escaped(dir, depth == 1, prevDelta, prevPdf);
+        break;
+      }
+      const SceneObject& object = scene.objects[rh.geomId];
+      SurfaceHit hit = object.shape->surfaceHit(ray, rh);
+      Vec3f wo = -dir;
+      bool frontFace = dot(hit.ng, wo) > 0;
+      Vec3f ng = frontFace ? hit.ng : -hit.ng;
+      Vec3f ns = faceForward(object.shading == ShadingMode::Flat ? hit.ng : hit.ns, ng);
+      ShadingContext sc{hit.p, ns, ng, wo, TextureQuery{hit.p, hit.objectP, hit.uv}, frontFace};
+      const Material& m = *object.material;
+      if (firstHit) {
+        firstHit = false;
+        out.alpha = 1;
+        out.albedo = m.albedo(sc);
+        out.normal = ns;
+        out.depth = scene.camera->depth(hit.p);
+      }
+
+      // Transparency: continue straight on with probability t (a null event).
+      if (scene.effects.transparency && m.transparency.enabled() && nulls < 64) {
+        float t = m.transparency.at(dot(ns, wo));
+        if (t > 0 && samples.next1D() < t) {
+          ++nulls;
+          ++counters.transparency;
+          ray = spawn(hit, dir);
+          continue;
+        }
+      }
+      nulls = 0;
+
+      // Emission, MIS-weighted against the light sample of the vertex before.
+      if (!isBlack(m.emission) && (frontFace || m.twoSided)) {
+        float w = 1;
+        if (!prevDelta) {
+          int k = objectLight_[rh.geomId];
+          if (k < 0 || !entries_[size_t(k)].mis) {
+            w = k < 0 ? 1.0f : 0.0f;
+          } else {
+            float d2 = lengthSquared(hit.p - prevP);
+            float cosLight = std::abs(dot(hit.ng, dir));
+            float lightPdf = cosLight > 0 ? selectPdf_ * entries_[size_t(k)].areaInv * d2 / cosLight : 0.0f;
+            w = powerHeuristic(prevPdf, lightPdf);
+          }
+        }
+        result += beta * m.emission * w;
+      }
+      if (depth >= settings.maxDepth) break;
+
+      // Next-event estimation: one light, chosen uniformly.
+      if (!entries_.empty() && m.hasSmoothLobes(sc)) {
+        float pick = samples.next1D();
+        const Entry& e = entries_[std::min(entries_.size() - 1, size_t(pick * float(entries_.size())))];
+        result += beta * directLight(scene, e, m, sc, hit, samples, counters);
+      }
+
+      // BSDF sampling continues the path.
+      float uLobe = samples.next1D();
+      Vec2f u = samples.next2D();
+      BsdfSample bs;
+      if (!m.sample(sc, uLobe, u, bs)) break;
+      if (!isFinite(bs.weight) || isBlack(bs.weight)) break;
+      beta *= bs.weight;
+      etaProduct *= bs.etaScale;
+      prevDelta = bs.delta;
+      prevPdf = bs.pdf;
+      prevP = hit.p;
+      ++depth;
+      if (bs.transmission) ++counters.refraction;
+      else ++counters.reflection;
+
+      // Russian roulette (unbiased): from the 4th segment on, and below min_contribution.
+      float throughput = maxComponent(beta) * etaProduct;
+      float q = 1;
+      if (depth > 3) q = std::min(0.95f, throughput);
+      if (throughput < settings.minContribution) q = std::min(q, throughput / settings.minContribution);
+      if (q < 1) {
+        if (!(q > 0) || samples.next1D() >= q) break;
+        beta = beta / q;
+      }
+      ray = spawn(hit, bs.wi);
+    }
+    out.radiance = result;
+    return out;
+  }
+
+ private:
+  struct Entry {
+    const Light* light = nullptr;
+    const EnvironmentLight* env = nullptr;
+    const AreaLight* area = nullptr;
+    float areaInv = 0;
+    bool constant = false;    // the ambient + background environment: camera rays see only the background
+    bool shadowTest = true;
+    bool mis = true;          // false for lights with shadows: false (light sampling alone)
+  };
+
+  static Ray spawn(const SurfaceHit& hit, const Vec3f& direction) {
+    Ray r;
+    r.origin = offsetRayOrigin(hit.p, hit.pError, hit.ng, direction);
+    r.direction = direction;
+    r.mask = kSecondaryRayMask;
+    return r;
+  }
+
+  // What a ray that leaves the scene sees, MIS-weighted against light sampling.
+  Color escaped(const Vec3f& d, bool cameraRay, bool prevDelta, float prevPdf) const {
+    Color sum(0.f);
+    for (const Entry& e : entries_) {
+      if (!e.env) continue;
+      Color le = e.constant ? (cameraRay ? background_ : constantAll_) : e.env->eval(d);
+      if (isBlack(le)) continue;
+      float w = 1;
+      if (!prevDelta) w = e.mis ? powerHeuristic(prevPdf, selectPdf_ * e.env->pdf(d)) : 0.0f;
+      sum += le * w;
+    }
+    return sum;
+  }
+
+  Color directLight(const Scene& scene, const Entry& e, const Material& m, const ShadingContext& sc,
+                    const SurfaceHit& hit, SampleStream& samples, RayCounters& counters) const {
+    LightSample ls;
+    float lightPdf = 0;  // solid angle; 0 for delta lights
+    if (e.env) {
+      Vec2f u = samples.next2D();
+      if (!e.env->sampleDirection(u, ls.wi, ls.value, lightPdf)) return Color(0.f);
+      ls.atInfinity = true;
+    } else {
+      if (!e.light->sample(hit.p, samples, ls)) return Color(0.f);
+      if (e.area) {
+        float cosLight = std::abs(dot(ls.nLight, ls.wi));
+        if (cosLight <= 0) return Color(0.f);
+        lightPdf = e.areaInv * ls.distance * ls.distance / cosLight;
+      }
+    }
+    // Reflection needs wi above both normals (no leaks over the terminator), as whitted;
+    // transmission below both.
+    float cosN = dot(sc.n, ls.wi), cosG = dot(sc.ng, ls.wi);
+    if (cosN * cosG <= 0) return Color(0.f);
+    Color f = m.eval(sc, ls.wi);
+    if (isBlack(f)) return Color(0.f);
+    Color c = f * ls.value * (std::abs(cosN) / selectPdf_);
+    if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, m.pdf(sc, ls.wi));
+    if (e.shadowTest) {
+      float visibility = shadowTransmittance(scene, hit, ls, counters);
+      if (visibility == 0) return Color(0.f);
+      c *= visibility;
+    }
+    return c;
+  }
+
+  // 1 when nothing blocks the light, 0 when an opaque surface does; transparent surfaces
+  // pass it attenuated by t (as whitted's shadow rays).
+  float shadowTransmittance(const Scene& scene, const SurfaceHit& hit, const LightSample& ls,
+                            RayCounters& counters) const {
+    Ray r;
+    r.origin = offsetRayOrigin(hit.p, hit.pError, hit.ng, ls.wi);
+    r.mask = kShadowRayMask;
+    if (ls.atInfinity) {
+      r.direction = ls.wi;
+    } else {
+      Vec3f target = isBlack(ls.pLightError) ? ls.pLight : offsetRayOrigin(ls.pLight, ls.pLightError, ls.nLight, -ls.wi);
+      r.direction = target - r.origin;
+      r.tMax = nextFloatDown(1.0f);
+    }
+    ++counters.shadow;
+    if (!isValidRay(r)) {
+      ++counters.invalid;
+      return 0;
+    }
+    if (!scene.effects.transparentShadows) return scene.accelerator->occluded(r) ? 0.0f : 1.0f;
+    float transmittance = 1;
+    for (int segment = 0; segment < 64; ++segment) {
+      RayHit rh;
+      if (!scene.accelerator->intersect(r, rh)) return transmittance;
+      const SceneObject& object = scene.objects[rh.geomId];
+      SurfaceHit h = object.shape->surfaceHit(r, rh);
+      Vec3f d = normalize(r.direction);
+      float t = object.material->transparency.at(dot(h.ns, d));
+      if (t <= 0) return 0;
+      transmittance *= t;
+      Vec3f end = r.origin + r.direction * r.tMax;
+      r.origin = offsetRayOrigin(h.p, h.pError, h.ng, d);
+      if (!ls.atInfinity) {
+        r.direction = end - r.origin;
+        if (dot(r.direction, d) <= 0) return transmittance;
+        r.tMax = 1.0f;
+      }
+    }
+    return transmittance;
+  }
+
+  std::vector<Entry> entries_;
+  std::vector<int> objectLight_;  // geometry id -> entry of its area light, or -1
+  std::vector<const EnvironmentLight*> envs_;
+  std::unique_ptr<EnvironmentLight> constant_;
+  Color background_, constantAll_;
+  float selectPdf_ = 0;
+};
+
+}  // namespace
+
+LANCER_REGISTER_TYPE(Integrator, "path", [](const Params& p, BuildContext&) -> std::unique_ptr<Integrator> {
+  return std::make_unique<PathIntegrator>(p);
+});
+
+}  // namespace lancer

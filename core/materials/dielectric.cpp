@@ -1,0 +1,77 @@
+// "dielectric": a smooth interface between the outside (index 1) and the inside (index
+// `ior`, default 1.5) of a closed object, with the exact Fresnel reflectance F for
+// unpolarised light and total internal reflection. No absorption, no roughness.
+// Keys: ior, and the common name, emission, two_sided, transparency.
+//
+// Under path: reflect with probability F, refract with probability 1 - F (Snell), each a
+// delta lobe of weight 1; a refracted ray's radiance is divided by (n_t / n_i)^2, the
+// compression of solid angle across the interface (as Mitsuba in radiance mode), which
+// cancels for a path that enters and leaves a closed object.
+// Under whitted: no BRDF (black to direct light, no ambient), and the recursion weights
+// kr = F, kt = 1 - F evaluated at each hit; under total internal reflection F = 1.
+#include <cmath>
+
+#include "core/materials/material.h"
+#include "core/math/optics.h"
+#include "core/plugin/registry.h"
+#include "core/scene/build_context.h"
+
+namespace lancer {
+
+namespace {
+
+class DielectricMaterial final : public Material {
+ public:
+  explicit DielectricMaterial(const Params& params) {
+    readSurfaceCommon(params);
+    ior = float(params.positive("ior", 1.5));
+    // kr and kt are not keys of a dielectric: non-zero here so that the scene analysis
+    // (and whitted's effect flags) see a mirror and a transmission; whittedWeights gives
+    // the per-hit values.
+    kr.value = Color(1.f);
+    kt.value = Color(1.f);
+  }
+
+  Color brdf(const ShadingContext&, const Vec3f&) const override { return Color(0.f); }
+  Color diffuse(const ShadingContext&) const override { return Color(0.f); }
+  Color albedo(const ShadingContext&) const override { return Color(1.f); }
+  Color eval(const ShadingContext&, const Vec3f&) const override { return Color(0.f); }
+  float pdf(const ShadingContext&, const Vec3f&) const override { return 0; }
+  bool hasSmoothLobes(const ShadingContext&) const override { return false; }
+
+  bool sample(const ShadingContext& sc, float uLobe, Vec2f, BsdfSample& out) const override {
+    float cosI = dot(sc.n, sc.wo);
+    float eta = sc.frontFace ? ior : 1 / ior;  // n_t / n_i
+    float f = fresnelDielectric(cosI, eta);
+    out.delta = true;
+    out.weight = Color(1.f);
+    out.etaScale = 1;
+    out.transmission = false;
+    Vec3f wt;
+    if (uLobe >= f && refractDirection(sc.wo, sc.n, 1 / eta, wt)) {
+      out.wi = wt;
+      out.pdf = 1 - f;
+      out.transmission = true;
+      out.weight = Color(1 / (eta * eta));
+      out.etaScale = eta * eta;
+      return true;
+    }
+    out.wi = reflectDirection(sc.wo, sc.n);
+    out.pdf = f;
+    return true;
+  }
+
+  void whittedWeights(const ShadingContext& sc, Color& mirror, Color& transmit) const override {
+    float f = fresnelDielectric(dot(sc.n, sc.wo), sc.frontFace ? ior : 1 / ior);
+    mirror = Color(f);
+    transmit = Color(1 - f);
+  }
+};
+
+}  // namespace
+
+LANCER_REGISTER_TYPE(Material, "dielectric", [](const Params& p, BuildContext&) -> std::unique_ptr<Material> {
+  return std::make_unique<DielectricMaterial>(p);
+});
+
+}  // namespace lancer
