@@ -258,7 +258,6 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
     }
   }
   root.finish();
-  scene.plugins = context.pluginTypes();
   scene.notes = context.notes();
   timer.end("build");
 
@@ -271,6 +270,7 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
     scene.accelerator = scene.pluginAccelerator.get();
     timer.end("accelerator");
   }
+  scene.plugins = context.pluginTypes();  // after the accelerator, whose plugin is a type too
 }
 
 }  // namespace
