@@ -7,6 +7,6 @@ target_link_libraries(lancer_bench_primary_rays PRIVATE lancer_core embree TBB::
 add_subdirectory(csg)
 add_subdirectory(patches)
 add_subdirectory(algebraic)
+add_subdirectory(accel)
 add_subdirectory(quadrics)
 add_subdirectory(polygon)
-add_subdirectory(accel)

@@ -1,7 +1,7 @@
 // primary_rays: how close the engine's camera-ray path comes to bare Embree.
 //
-// One run, three timed kernels over the same ~1M-triangle mesh, the same RTCScene and
-// the same camera rays (1024x1024, 1 spp, box-filter jitter), each on N threads in the
+// One run, three timed kernels (six with --breakdown) over the same ~1M-triangle mesh,
+// the same RTCScene and the same camera rays (1024x1024, 1 spp, box-filter jitter), each on N threads in the
 // renderer's own tiling (16x16 tiles, tbb::parallel_for grain 1 inside a task_arena of
 // N threads under a global_control of N):
 //
@@ -13,6 +13,13 @@
 //               stored per pixel. This is the fair baseline: it makes the same rays.
 //   precomputed rtcIntersect1 alone over the same rays, generated into an array before
 //               timing (a ceiling: Embree's traversal and nothing else).
+//   --breakdown adds the engine's per-ray path rebuilt stage by stage on top of "bare"
+//   (+ Scene::accelerator->intersect, i.e. the EmbreeScene wrapper through the Accelerator
+//   interface, + Shape::surfaceHit, + the rest of Integrator::trace) and
+//   prints what each stage adds, in thread-nanoseconds per ray.
+//
+// Each kernel runs once as a warm-up, then --runs rounds (default 5), every round running
+// each kernel once, interleaved; median, min and max are reported. 1 spp is fixed.
 //
 // The mesh is generated in memory (a displaced UV sphere), written as a binary PLY to
 // /tmp and loaded through lancer's own scene path (loadSceneJson with a mesh "file"),
@@ -37,7 +44,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -48,6 +57,15 @@
 #include "core/render/renderer.h"
 #include "core/sampling/sample_stream.h"
 #include "core/scene/scene_loader.h"
+
+// Under `valgrind --tool=callgrind --instr-atstart=no` only the timed kernels are
+// instrumented (scene generation, the BVH build and the warm-ups run uninstrumented).
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
 
 namespace {
 
@@ -65,12 +83,13 @@ struct Options {
   int width = 1024, height = 1024;
   int segments = 708;  // 2 * 708 * 707 = 1,001,112 triangles
   std::string only;    // "" (all), "engine", "bare", "precomputed": for profiling one kernel
+  bool breakdown = false;  // also time the engine's path stage by stage
 };
 
 [[noreturn]] void usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--threads N (2)] [--runs N (5)] [--resolution N (1024)] [--segments N (708)]\n"
-               "          [--only engine|bare|precomputed]\n",
+               "          [--only engine|bare|precomputed] [--breakdown]\n",
                argv0);
   std::exit(2);
 }
@@ -93,10 +112,29 @@ Options parseOptions(int argc, char** argv) {
     else if (a == "--resolution") o.width = o.height = positive();
     else if (a == "--segments") o.segments = std::max(3, positive());
     else if (a == "--only") o.only = value();
+    else if (a == "--breakdown") o.breakdown = true;
     else usage(argv[0]);
   }
   if (!o.only.empty() && o.only != "engine" && o.only != "bare" && o.only != "precomputed") usage(argv[0]);
+  if (o.breakdown && !o.only.empty()) usage(argv[0]);
   return o;
+}
+
+std::string loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five, fifteen;
+  in >> one >> five >> fifteen;
+  return in ? one + " " + five + " " + fifteen : "?";
+}
+
+std::string cpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      auto colon = line.find(':');
+      return colon == std::string::npos ? line : line.substr(colon + 2);
+    }
+  return "unknown CPU";
 }
 
 // ---- the mesh --------------------------------------------------------------------
@@ -171,7 +209,7 @@ class HitIdIntegrator final : public lancer::Integrator {
     lancer::CameraSample out;
     ++counters.camera;
     lancer::RayHit rh;
-    if (!lancer::isValidRay(ray) || !scene.embree->intersect(ray, rh)) return out;
+    if (!lancer::isValidRay(ray) || !scene.accelerator->intersect(ray, rh)) return out;
     out.alpha = 1;
     out.radiance = lancer::Color(float(rh.geomId), float(rh.primId), rh.t);
     return out;
@@ -187,7 +225,8 @@ struct BareHit {
 
 // The renderer's tiling: 16x16 tiles, one tile per task, in a task_arena of `threads`
 // under a global_control of `threads` (both created inside the timed region, as in
-// render()). `pixel(x, y, context)` does one pixel.
+// render()). `pixel(x, y, context, counters)` does one pixel; `counters` is per task,
+// as the renderer's per-thread RayCounters are.
 template <typename PixelFn>
 double tiled(const lancer::FilmSettings& fs, int threads, PixelFn&& pixel) {
   constexpr int kTile = 16;
@@ -199,24 +238,32 @@ double tiled(const lancer::FilmSettings& fs, int threads, PixelFn&& pixel) {
     tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& range) {
       RTCIntersectContext context;
       rtcInitIntersectContext(&context);
+      lancer::RayCounters counters;
       for (int tile = range.begin(); tile != range.end(); ++tile) {
         int tx = (tile % tilesX) * kTile, ty = (tile / tilesX) * kTile;
         int txEnd = std::min(tx + kTile, fs.width), tyEnd = std::min(ty + kTile, fs.height);
         for (int y = ty; y < tyEnd; ++y)
-          for (int x = tx; x < txEnd; ++x) pixel(x, y, context);
+          for (int x = tx; x < txEnd; ++x) pixel(x, y, context, counters);
       }
     });
   });
   return secondsSince(start);
 }
 
-// Exactly the renderer's ray for sample 0 of pixel (x, y).
-inline lancer::Ray cameraRay(const lancer::Scene& scene, int x, int y) {
+// Exactly the renderer's ray for sample 0 of pixel (x, y); `samples` is left where the
+// renderer leaves it before calling the integrator.
+inline lancer::Ray cameraRay(const lancer::Scene& scene, int x, int y, lancer::SampleStream& samples) {
   const lancer::FilmSettings& fs = scene.film;
-  lancer::SampleStream samples(fs.seed, uint64_t(y) * fs.width + x, 0u);
   Vec2f offset = fs.jitter ? lancer::sampleFilter(fs.filter, samples) : Vec2f(0, 0);
   Vec2f lens = samples.next2D();
   return scene.camera->generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
+}
+inline lancer::SampleStream pixelStream(const lancer::Scene& scene, int x, int y) {
+  return lancer::SampleStream(scene.film.seed, uint64_t(y) * scene.film.width + x, 0u);
+}
+inline lancer::Ray cameraRay(const lancer::Scene& scene, int x, int y) {
+  lancer::SampleStream samples = pixelStream(scene, x, y);
+  return cameraRay(scene, x, y, samples);
 }
 
 inline void toRTCRay(const lancer::Ray& r, RTCRay& out) {
@@ -235,25 +282,71 @@ inline void intersectInto(RTCScene handle, RTCIntersectContext& context, const R
   out = {rh.hit.geomID, rh.hit.primID, rh.ray.tfar};
 }
 
+// bare: the renderer's ray generation + rtcIntersect1, ids and t stored per pixel.
 double bareGenerate(const lancer::Scene& scene, int threads, std::vector<BareHit>& hits) {
   RTCScene handle = scene.embree->handle();
   int width = scene.film.width;
-  return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext& context) {
+  return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext& context, lancer::RayCounters&) {
     RTCRay ray;
     toRTCRay(cameraRay(scene, x, y), ray);
     intersectInto(handle, context, ray, hits[size_t(y) * width + x]);
   });
 }
 
+// precomputed: rtcIntersect1 alone over rays generated before timing.
 double barePrecomputed(const lancer::Scene& scene, int threads, const std::vector<RTCRay>& rays,
                        std::vector<BareHit>& hits) {
   RTCScene handle = scene.embree->handle();
   int width = scene.film.width;
-  return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext& context) {
+  return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext& context, lancer::RayCounters&) {
     size_t i = size_t(y) * width + x;
     intersectInto(handle, context, rays[i], hits[i]);
   });
 }
+
+// --breakdown: the engine's per-ray path rebuilt stage by stage on top of "bare", each
+// stage adding one piece, so that the differences between stages say where time goes.
+// stage 1: + the engine's Embree wrapper as integrators call it (isValidRay, then
+//          Scene::accelerator->intersect: a virtual call into EmbreeScene::intersect,
+//          context init and Ray <-> RTCRayHit copies) instead of the raw call.
+double stageWrapper(const lancer::Scene& scene, int threads, std::vector<BareHit>& hits) {
+  int width = scene.film.width;
+  return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext&, lancer::RayCounters&) {
+    lancer::Ray ray = cameraRay(scene, x, y);
+    lancer::RayHit rh;
+    bool hit = lancer::isValidRay(ray) && scene.accelerator->intersect(ray, rh);
+    hits[size_t(y) * width + x] = {hit ? rh.geomId : RTC_INVALID_GEOMETRY_ID, rh.primId, rh.t};
+  });
+}
+// stage 2: + Shape::surfaceHit (virtual; for the mesh: barycentric point and its error
+//          bound, face normal, interpolated shading normal, uv, object-space point).
+double stageSurfaceHit(const lancer::Scene& scene, int threads, std::vector<BareHit>& hits) {
+  int width = scene.film.width;
+  return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext&, lancer::RayCounters&) {
+    lancer::Ray ray = cameraRay(scene, x, y);
+    lancer::RayHit rh;
+    BareHit& out = hits[size_t(y) * width + x];
+    out = {RTC_INVALID_GEOMETRY_ID, 0, 0};
+    if (!lancer::isValidRay(ray) || !scene.accelerator->intersect(ray, rh)) return;
+    lancer::SurfaceHit sh = scene.objects[rh.geomId].shape->surfaceHit(ray, rh);
+    out = {rh.geomId, rh.primId, sh.p.x + sh.ns.y + sh.objectP.z + sh.uv.x};  // keeps every field alive
+  });
+}
+// stage 3: + the rest of the "aov" integrator (shading frame, material->diffuse, depth),
+//          i.e. Integrator::trace itself, called as the renderer calls it.
+double stageTrace(const lancer::Scene& scene, int threads, std::vector<BareHit>& hits) {
+  int width = scene.film.width;
+  const lancer::Integrator& integrator = *scene.integrator;
+  return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext&, lancer::RayCounters& counters) {
+    lancer::SampleStream samples = pixelStream(scene, x, y);
+    lancer::Ray ray = cameraRay(scene, x, y, samples);
+    lancer::CameraSample cs = integrator.trace(scene, ray, samples, counters);
+    hits[size_t(y) * width + x] = {cs.alpha > 0 ? 0u : RTC_INVALID_GEOMETRY_ID, 0, cs.depth + cs.albedo.x + cs.normal.y};
+  });
+}
+// The engine itself (render()) then adds: the finiteness checks, Film::add, the per-tile
+// cancel check and progress counter, thread-local RayCounters, and the film allocation
+// (the last outside RenderResult::seconds).
 
 // ---- statistics and output ----------------------------------------------------------
 
@@ -276,6 +369,7 @@ Stats stats(std::vector<double> v) {
 
 int main(int argc, char** argv) try {
   Options opt = parseOptions(argc, argv);
+  std::string loadBefore = loadAverage();
   const uint64_t rays = uint64_t(opt.width) * opt.height;  // 1 spp
 
   // ---- scene: generate, write a temporary PLY, load through lancer's scene path ----
@@ -307,42 +401,57 @@ int main(int argc, char** argv) try {
   std::filesystem::remove(plyPath);
   double loadSeconds = secondsSince(t0);
   double bvhSeconds = scene->phaseSeconds.count("bvh") ? scene->phaseSeconds.at("bvh") : 0.0;
-  const lancer::FilmSettings& fs = scene->film;
+  // Bare Embree runs on scene.embree->handle(): the engine must trace that same scene.
+  if (scene->accelerator != scene->embree.get()) throw lancer::Error("the scene's accelerator is not its Embree scene");
 
-  // ---- the three kernels: one warm-up each, then `runs` rounds, interleaved ----
+  // ---- the kernels: one warm-up each, then `runs` rounds, interleaved ----
   std::vector<RTCRay> precomputedRays(rays);
   tbb::parallel_for(0, opt.height, [&](int y) {
     for (int x = 0; x < opt.width; ++x) toRTCRay(cameraRay(*scene, x, y), precomputedRays[size_t(y) * opt.width + x]);
   });
-  std::vector<BareHit> bareHits(rays), precomputedHits(rays);
+  std::vector<BareHit> bareHits(rays), precomputedHits(rays), stageHits(rays);
 
   lancer::RenderOptions renderOptions{1, opt.threads};
-  auto engineRun = [&](double& wall) {
-    lancer::RenderControl control;
-    auto start = Clock::now();
-    lancer::RenderResult r = lancer::render(*scene, renderOptions, control);
-    wall = secondsSince(start);
-    return r;
-  };
-
-  bool runEngine = opt.only.empty() || opt.only == "engine";
-  bool runBare = opt.only.empty() || opt.only == "bare";
-  bool runPre = opt.only.empty() || opt.only == "precomputed";
-  std::vector<double> engineT, engineWallT, bareT, preT;
   std::unique_ptr<lancer::RenderResult> lastRender;
-  double wall = 0;
-  if (runEngine) engineRun(wall);
-  if (runBare) bareGenerate(*scene, opt.threads, bareHits);
-  if (runPre) barePrecomputed(*scene, opt.threads, precomputedRays, precomputedHits);
+  std::vector<double> engineWallT;
+  struct Kernel {
+    std::string key, name;
+    std::function<double()> run;
+    std::vector<double> seconds;
+  };
+  std::vector<Kernel> kernels;
+  auto wanted = [&](const std::string& key) { return opt.only.empty() || opt.only == key; };
+  if (wanted("engine"))
+    kernels.push_back({"engine", "engine: render(), aov integrator", [&] {
+                         lancer::RenderControl control;
+                         lastRender.reset();
+                         auto start = Clock::now();
+                         lastRender = std::make_unique<lancer::RenderResult>(lancer::render(*scene, renderOptions, control));
+                         engineWallT.push_back(secondsSince(start));
+                         return lastRender->seconds;
+                       }});
+  if (wanted("bare"))
+    kernels.push_back({"bare", "bare: same ray generation + rtcIntersect1", [&] { return bareGenerate(*scene, opt.threads, bareHits); }});
+  if (wanted("precomputed"))
+    kernels.push_back({"precomputed", "bare: rtcIntersect1 over precomputed rays",
+                       [&] { return barePrecomputed(*scene, opt.threads, precomputedRays, precomputedHits); }});
+  if (opt.breakdown) {
+    kernels.push_back({"wrapper", "  + accelerator->intersect (EmbreeScene)", [&] { return stageWrapper(*scene, opt.threads, stageHits); }});
+    kernels.push_back({"surface_hit", "  + Shape::surfaceHit", [&] { return stageSurfaceHit(*scene, opt.threads, stageHits); }});
+    kernels.push_back({"trace", "  + rest of Integrator::trace (= trace)", [&] { return stageTrace(*scene, opt.threads, stageHits); }});
+  }
+  auto find = [&](const std::string& key) -> Kernel* {
+    for (Kernel& k : kernels)
+      if (k.key == key) return &k;
+    return nullptr;
+  };
+  bool runEngine = find("engine"), runBare = find("bare"), runPre = find("precomputed");
+  for (Kernel& k : kernels) k.run();  // warm-up
+  engineWallT.clear();
   for (int run = 0; run < opt.runs; ++run) {
-    if (runEngine) {
-      lastRender.reset();
-      lastRender = std::make_unique<lancer::RenderResult>(engineRun(wall));
-      engineT.push_back(lastRender->seconds);
-      engineWallT.push_back(wall);
-    }
-    if (runBare) bareT.push_back(bareGenerate(*scene, opt.threads, bareHits));
-    if (runPre) preT.push_back(barePrecomputed(*scene, opt.threads, precomputedRays, precomputedHits));
+    CALLGRIND_START_INSTRUMENTATION;
+    for (Kernel& k : kernels) k.seconds.push_back(k.run());
+    CALLGRIND_STOP_INSTRUMENTATION;
   }
 
   // ---- checks ----
@@ -360,7 +469,10 @@ int main(int argc, char** argv) try {
       for (size_t i = 0; i < rays; ++i) {
         bool engineHit = img.pixels[5 * i + 3] > 0, bareHit = bareHits[i].geomId != RTC_INVALID_GEOMETRY_ID;
         engineHits += engineHit;
-        if (engineHit != bareHit) { ++maskMismatches; continue; }
+        if (engineHit != bareHit) {
+          ++maskMismatches;
+          continue;
+        }
         if (!bareHit) continue;
         const RTCRay& r = precomputedRays[i];
         float bareDepth = bareHits[i].t * lancer::dot(Vec3f(r.dir_x, r.dir_y, r.dir_z), forward);
@@ -394,28 +506,63 @@ int main(int argc, char** argv) try {
   }
 
   // ---- report ----
-  Stats eng = stats(engineT), engWall = stats(engineWallT), bare = stats(bareT), pre = stats(preT);
+  std::string loadAfter = loadAverage();
+  auto statsOf = [&](const std::string& key) {
+    Kernel* k = find(key);
+    return k ? stats(k->seconds) : Stats{};
+  };
+  Stats eng = statsOf("engine"), engWall = stats(engineWallT), bare = statsOf("bare"), pre = statsOf("precomputed");
   auto mrays = [&](double s) { return s > 0 ? double(rays) / s / 1e6 : 0.0; };
-  double ratioBare = bare.median > 0 && eng.median > 0 ? bare.median / eng.median : 0;
-  double ratioPre = pre.median > 0 && eng.median > 0 ? pre.median / eng.median : 0;
-  double ratioBarePre = pre.median > 0 && bare.median > 0 ? pre.median / bare.median : 0;
+  auto ratio = [](const Stats& num, const Stats& den) { return num.median > 0 && den.median > 0 ? num.median / den.median : 0.0; };
+  double ratioBare = ratio(bare, eng), ratioPre = ratio(pre, eng), ratioBarePre = ratio(pre, bare);
+  double ratioBareWall = ratio(bare, engWall);
+  double ratioPaired = 0;
+  if (runEngine && runBare) {
+    std::vector<double> perRound;
+    for (int i = 0; i < opt.runs; ++i) perRound.push_back(find("bare")->seconds[i] / find("engine")->seconds[i]);
+    ratioPaired = stats(perRound).median;
+  }
 
   std::printf("primary_rays: %dx%d, 1 spp, box-filter jitter, %d threads, %zu triangles (%zu vertices), median of %d runs after 1 warm-up\n",
               opt.width, opt.height, opt.threads, triangles, vertices, opt.runs);
+  std::printf("machine: %s, %u hardware threads; load average before %s, after %s\n", cpuModel().c_str(),
+              std::thread::hardware_concurrency(), loadBefore.c_str(), loadAfter.c_str());
   std::printf("scene: generate + write PLY %.2f s, loadSceneJson %.2f s (BVH %.2f s)\n", generateSeconds, loadSeconds, bvhSeconds);
-  std::printf("\n%-44s %9s %9s %9s %10s\n", "kernel", "median s", "min s", "max s", "Mrays/s");
-  auto row = [&](const char* name, const Stats& s) {
+  std::printf("\n%-46s %9s %9s %9s %9s %10s\n", "kernel", "median s", "min s", "max s", "ns/ray", "Mrays/s");
+  // ns/ray: thread-nanoseconds per ray (median seconds x threads / rays).
+  auto row = [&](const std::string& name, const Stats& s) {
     if (s.median > 0)
-      std::printf("%-44s %9.4f %9.4f %9.4f %10.2f\n", name, s.median, s.min, s.max, mrays(s.median));
+      std::printf("%-46s %9.4f %9.4f %9.4f %9.1f %10.2f\n", name.c_str(), s.median, s.min, s.max,
+                  s.median * opt.threads / double(rays) * 1e9, mrays(s.median));
   };
-  row("engine: render(), aov integrator", eng);
-  row("  (wall time of the render() call)", engWall);
-  row("bare: same ray generation + rtcIntersect1", bare);
-  row("bare: rtcIntersect1 over precomputed rays", pre);
+  for (const Kernel& k : kernels) {
+    row(k.name, stats(k.seconds));
+    if (k.key == "engine") row("  (wall time of the render() call)", engWall);
+  }
   std::printf("\n");
   if (ratioBare > 0) std::printf("ratio engine / bare (generate + intersect): %.3f   (target >= 0.8)\n", ratioBare);
+  if (ratioBareWall > 0) std::printf("  the same with render()'s wall time:       %.3f   (includes the film allocation)\n", ratioBareWall);
   if (ratioPre > 0) std::printf("ratio engine / bare (precomputed rays):     %.3f\n", ratioPre);
-  if (ratioBarePre > 0) std::printf("ratio bare generate / precomputed:          %.3f\n", ratioBarePre);
+  if (ratioBarePre > 0) std::printf("ratio bare / precomputed:                   %.3f   (the cost of making the rays)\n", ratioBarePre);
+  // On a busy machine the fastest run is the least disturbed one: the ratio of minima
+  // is the steadier figure there (the load average is printed above).
+  if (eng.min > 0 && bare.min > 0) std::printf("ratio engine / bare, fastest runs:          %.3f\n", bare.min / eng.min);
+  if (ratioPaired > 0) std::printf("ratio engine / bare, median of per-round:   %.3f   (each round's two runs are adjacent in time)\n", ratioPaired);
+  if (opt.breakdown && runBare && runEngine) {
+    // Each stage's extra cost over the previous one, in thread-ns per ray.
+    std::printf("\nbreakdown (thread-ns per ray added by each stage):\n");
+    const char* order[] = {"bare", "wrapper", "surface_hit", "trace", "engine"};
+    const char* what[] = {"", "accelerator->intersect wrapper", "Shape::surfaceHit", "rest of the aov integrator",
+                          "render loop: checks, Film::add, counters"};
+    double previous = 0;
+    for (int i = 0; i < 5; ++i) {
+      double ns = statsOf(order[i]).median * opt.threads / double(rays) * 1e9;
+      if (i > 0) std::printf("  %-44s %+8.1f\n", what[i], ns - previous);
+      previous = ns;
+    }
+    double wallNs = engWall.median * opt.threads / double(rays) * 1e9;
+    std::printf("  %-44s %+8.1f\n", "film allocation etc. (render() wall time)", wallNs - previous);
+  }
   std::printf("\nhit pixels: bare %llu", (unsigned long long)hitCount(bareHits));
   if (runEngine && runBare) std::printf(", engine %lld", (long long)engineHits);
   std::printf(" of %llu\n", (unsigned long long)rays);
@@ -425,7 +572,9 @@ int main(int argc, char** argv) try {
   }
   if (runPre && runBare) std::printf("bare vs precomputed: geomID/primID mismatches %lld\n", (long long)preMismatches);
 
-  auto figures = [](const Stats& s) { return nlohmann::ordered_json{{"median_s", s.median}, {"min_s", s.min}, {"max_s", s.max}}; };
+  auto figures = [&](const Stats& s) {
+    return nlohmann::ordered_json{{"median_s", s.median}, {"min_s", s.min}, {"max_s", s.max}, {"mrays_per_s", mrays(s.median)}};
+  };
   nlohmann::ordered_json out = {{"benchmark", "primary_rays"},
                                 {"width", opt.width},
                                 {"height", opt.height},
@@ -434,21 +583,15 @@ int main(int argc, char** argv) try {
                                 {"runs", opt.runs},
                                 {"triangles", triangles},
                                 {"rays", rays},
-                                {"bvh_s", bvhSeconds}};
-  if (runEngine) {
-    out["engine"] = figures(eng);
-    out["engine"]["mrays_per_s"] = mrays(eng.median);
-    out["engine"]["wall_median_s"] = engWall.median;
-  }
-  if (runBare) {
-    out["bare"] = figures(bare);
-    out["bare"]["mrays_per_s"] = mrays(bare.median);
-  }
-  if (runPre) {
-    out["bare_precomputed"] = figures(pre);
-    out["bare_precomputed"]["mrays_per_s"] = mrays(pre.median);
-  }
+                                {"bvh_s", bvhSeconds},
+                                {"load_average_before", loadBefore},
+                                {"load_average_after", loadAfter}};
+  for (const Kernel& k : kernels) out[k.key == "precomputed" ? "bare_precomputed" : k.key] = figures(stats(k.seconds));
+  if (runEngine) out["engine"]["wall_median_s"] = engWall.median;
   if (ratioBare > 0) out["ratio_engine_over_bare"] = ratioBare;
+  if (eng.min > 0 && bare.min > 0) out["ratio_engine_over_bare_min"] = bare.min / eng.min;
+  if (ratioPaired > 0) out["ratio_engine_over_bare_paired"] = ratioPaired;
+  if (ratioBareWall > 0) out["ratio_engine_wall_over_bare"] = ratioBareWall;
   if (ratioPre > 0) out["ratio_engine_over_precomputed"] = ratioPre;
   if (runBare) out["hit_pixels_bare"] = hitCount(bareHits);
   if (runEngine && runBare) {

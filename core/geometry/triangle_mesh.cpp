@@ -1,6 +1,7 @@
 #include "core/geometry/triangle_mesh.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "core/error.h"
 #include "core/math/float_error.h"
@@ -14,6 +15,11 @@ TriangleMesh::TriangleMesh(MeshData data, const Transform& toWorld, std::string 
   indices_ = std::move(data.indices);
   positions_.resize(objectPositions_.size());
   for (size_t i = 0; i < positions_.size(); ++i) positions_[i] = toWorld.point(objectPositions_[i]);
+  // Placed as it is (identity transform, the common case for meshes read from files):
+  // the object-space points are the world points bit for bit, so keep one copy.
+  if (!positions_.empty() &&
+      std::memcmp(positions_.data(), objectPositions_.data(), positions_.size() * sizeof(Vec3f)) == 0)
+    objectPositions_ = {};
   // A mirroring transform would turn the right-hand-rule normals inwards: swap two
   // vertices of each triangle so that the emitting side stays the outside.
   if (toWorld.determinant() < 0)
@@ -80,7 +86,9 @@ SurfaceHit TriangleMesh::surfaceHit(const Ray&, const RayHit& hit) const {
   } else {
     s.uv = {b1, b2};
   }
-  s.objectP = objectPositions_[tri[0]] * b0 + objectPositions_[tri[1]] * b1 + objectPositions_[tri[2]] * b2;
+  s.objectP = objectPositions_.empty()
+                  ? s.p
+                  : objectPositions_[tri[0]] * b0 + objectPositions_[tri[1]] * b1 + objectPositions_[tri[2]] * b2;
   s.primId = hit.primId;
   s.barycentric = {b1, b2};
   return s;
