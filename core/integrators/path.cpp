@@ -27,6 +27,7 @@
 #include <cmath>
 
 #include "core/integrators/integrator.h"
+#include "core/integrators/shadow_rays.h"
 #include "core/lights/area_light.h"
 #include "core/lights/environment_light.h"
 #include "core/math/float_error.h"
@@ -255,52 +256,11 @@ class PathIntegrator final : public Integrator {
     Color c = f * ls.value * (std::abs(cosN) / selectPdf_);
     if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, m.pdf(sc, ls.wi));
     if (e.shadowTest) {
-      float visibility = shadowTransmittance(scene, hit, ls, counters);
+      float visibility = shadowTransmittance(scene, hit.p, hit.pError, hit.ng, ls, counters);
       if (visibility == 0) return Color(0.f);
       c *= visibility;
     }
     return c;
-  }
-
-  // 1 when nothing blocks the light, 0 when an opaque surface does; transparent surfaces
-  // pass it attenuated by t (as whitted's shadow rays).
-  float shadowTransmittance(const Scene& scene, const SurfaceHit& hit, const LightSample& ls,
-                            RayCounters& counters) const {
-    Ray r;
-    r.origin = offsetRayOrigin(hit.p, hit.pError, hit.ng, ls.wi);
-    r.mask = kShadowRayMask;
-    if (ls.atInfinity) {
-      r.direction = ls.wi;
-    } else {
-      Vec3f target = isBlack(ls.pLightError) ? ls.pLight : offsetRayOrigin(ls.pLight, ls.pLightError, ls.nLight, -ls.wi);
-      r.direction = target - r.origin;
-      r.tMax = nextFloatDown(1.0f);
-    }
-    ++counters.shadow;
-    if (!isValidRay(r)) {
-      ++counters.invalid;
-      return 0;
-    }
-    if (!scene.effects.transparentShadows) return scene.accelerator->occluded(r) ? 0.0f : 1.0f;
-    float transmittance = 1;
-    for (int segment = 0; segment < 64; ++segment) {
-      RayHit rh;
-      if (!scene.accelerator->intersect(r, rh)) return transmittance;
-      const SceneObject& object = scene.objects[rh.geomId];
-      SurfaceHit h = object.shape->surfaceHit(r, rh);
-      Vec3f d = normalize(r.direction);
-      float t = object.material->transparency.at(dot(h.ns, d));
-      if (t <= 0) return 0;
-      transmittance *= t;
-      Vec3f end = r.origin + r.direction * r.tMax;
-      r.origin = offsetRayOrigin(h.p, h.pError, h.ng, d);
-      if (!ls.atInfinity) {
-        r.direction = end - r.origin;
-        if (dot(r.direction, d) <= 0) return transmittance;
-        r.tMax = 1.0f;
-      }
-    }
-    return transmittance;
   }
 
   std::vector<Entry> entries_;

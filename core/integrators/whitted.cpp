@@ -15,6 +15,7 @@
 
 #include "core/geometry/triangle_mesh.h"
 #include "core/integrators/integrator.h"
+#include "core/integrators/shadow_rays.h"
 #include "core/lights/environment_light.h"
 #include "core/math/float_error.h"
 #include "core/math/optics.h"
@@ -189,48 +190,6 @@ class WhittedIntegrator final : public Integrator {
     return total;
   }
 
-  // 1 when nothing blocks the light, 0 when an opaque surface does; transparent
-  // surfaces pass the light attenuated by t. kt surfaces are opaque (no caustics).
-  float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
-                            const LightSample& ls, RayCounters& counters) const {
-    Ray r;
-    r.origin = offsetRayOrigin(p, pError, ng, ls.wi);
-    r.mask = kShadowRayMask;
-    if (ls.atInfinity) {
-      r.direction = ls.wi;
-    } else {
-      // Aim at the light point moved off its own surface, and stop just before it.
-      Vec3f target = isBlack(ls.pLightError) ? ls.pLight : offsetRayOrigin(ls.pLight, ls.pLightError, ls.nLight, -ls.wi);
-      r.direction = target - r.origin;
-      r.tMax = nextFloatDown(1.0f);
-    }
-    ++counters.shadow;
-    if (!isValidRay(r)) {
-      ++counters.invalid;
-      return 0;
-    }
-    if (!scene.effects.transparentShadows) return scene.accelerator->occluded(r) ? 0.0f : 1.0f;
-    float transmittance = 1;
-    for (int segment = 0; segment < 64; ++segment) {
-      RayHit rh;
-      if (!scene.accelerator->intersect(r, rh)) return transmittance;
-      const SceneObject& object = scene.objects[rh.geomId];
-      SurfaceHit hit = object.shape->surfaceHit(r, rh);
-      Vec3f d = normalize(r.direction);
-      float t = object.material->transparency.at(dot(hit.ns, d));
-      if (t <= 0) return 0;
-      transmittance *= t;
-      // Continue from just past the surface, towards the same end point.
-      Vec3f end = r.origin + r.direction * r.tMax;
-      r.origin = offsetRayOrigin(hit.p, hit.pError, hit.ng, d);
-      if (!ls.atInfinity) {
-        r.direction = end - r.origin;
-        if (dot(r.direction, d) <= 0) return transmittance;
-        r.tMax = 1.0f;
-      }
-    }
-    return transmittance;
-  }
 
   // A ray that leaves the scene sees the environment lights, or else the background.
   Color leaves(const Ray& ray) const {

@@ -1,0 +1,48 @@
+#include "core/integrators/shadow_rays.h"
+
+#include "core/math/float_error.h"
+
+namespace lancer {
+
+float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
+                          const LightSample& ls, RayCounters& counters) {
+  Ray r;
+  r.origin = offsetRayOrigin(p, pError, ng, ls.wi);
+  r.mask = kShadowRayMask;
+  if (ls.atInfinity) {
+    r.direction = ls.wi;
+  } else {
+    // Aim at the light point moved off its own surface, and stop just before it.
+    Vec3f target = isBlack(ls.pLightError) ? ls.pLight : offsetRayOrigin(ls.pLight, ls.pLightError, ls.nLight, -ls.wi);
+    r.direction = target - r.origin;
+    r.tMax = nextFloatDown(1.0f);
+  }
+  ++counters.shadow;
+  if (!isValidRay(r)) {
+    ++counters.invalid;
+    return 0;
+  }
+  if (!scene.effects.transparentShadows) return scene.accelerator->occluded(r) ? 0.0f : 1.0f;
+  float transmittance = 1;
+  for (int segment = 0; segment < 64; ++segment) {
+    RayHit rh;
+    if (!scene.accelerator->intersect(r, rh)) return transmittance;
+    const SceneObject& object = scene.objects[rh.geomId];
+    SurfaceHit hit = object.shape->surfaceHit(r, rh);
+    Vec3f d = normalize(r.direction);
+    float t = object.material->transparency.at(dot(hit.ns, d));
+    if (t <= 0) return 0;
+    transmittance *= t;
+    // Continue from just past the surface, towards the same end point.
+    Vec3f end = r.origin + r.direction * r.tMax;
+    r.origin = offsetRayOrigin(hit.p, hit.pError, hit.ng, d);
+    if (!ls.atInfinity) {
+      r.direction = end - r.origin;
+      if (dot(r.direction, d) <= 0) return transmittance;
+      r.tMax = 1.0f;
+    }
+  }
+  return transmittance;
+}
+
+}  // namespace lancer
