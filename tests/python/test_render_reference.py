@@ -14,16 +14,12 @@ which runs `lancer render scenes/whitted.json -o tests/reference/whitted_96x72.e
 bit into the .npy with `oiiotool` (openimageio-tools; see read_exr_rgb).
 """
 import math
-import pathlib
-import subprocess
-import sys
-import tempfile
 
 import numpy as np
-import pytest
 
 import lancer
-from render_helpers import REPO, TopDownOrtho, build_dir, effect, render
+from render_helpers import REPO, TopDownOrtho, effect, render
+from reference_images import load_reference, main, max_abs, regenerate_reference, rmse
 
 WHITTED = REPO / "scenes" / "whitted.json"
 REFERENCE_EXR = REPO / "tests" / "reference" / "whitted_96x72.exr"
@@ -42,14 +38,6 @@ REFERENCE_SPP = 16
 # 0.47, 20x and 47x outside.
 RMSE_TOL = 1e-3
 MAX_ABS_TOL = 1e-2
-
-
-def rmse(a, b):
-    return float(np.sqrt(np.mean((np.asarray(a, np.float64) - np.asarray(b, np.float64)) ** 2)))
-
-
-def max_abs(a, b):
-    return float(np.max(np.abs(np.asarray(a, np.float64) - np.asarray(b, np.float64))))
 
 
 # --- determinism -----------------------------------------------------------------------
@@ -86,11 +74,7 @@ def test_seed_changes_the_image():
 
 # --- reference image -------------------------------------------------------------------
 def reference():
-    if not REFERENCE_NPY.exists():
-        pytest.fail(f"{REFERENCE_NPY} is missing: regenerate it (see this file's docstring)")
-    ref = np.load(REFERENCE_NPY)
-    assert ref.shape == (72, 96, 3) and ref.dtype == np.float32
-    return ref
+    return load_reference(REFERENCE_NPY, (72, 96, 3))
 
 
 def render_reference_settings(extra=()):
@@ -270,76 +254,10 @@ def test_gouraud_on_a_sphere_falls_back_to_phong():
 
 
 # --- regeneration ----------------------------------------------------------------------
-def read_exr_rgb(path):
-    """R, G, B of an EXR as float32 H x W x 3, bit for bit. oiiotool rewrites the three
-    channels as an uncompressed float scanline EXR, whose layout is simple: magic and
-    version, the header's attributes (name, type, size, value) up to an empty name, a
-    table of one 64-bit offset per scanline, then per scanline: y, byte count and each
-    channel's row in the header's (alphabetical) channel order. The result is checked
-    against `oiiotool --dumpdata` (text with 9 decimals)."""
-    import struct
-
-    with tempfile.TemporaryDirectory() as tmp:
-        plain = pathlib.Path(tmp) / "rgb.exr"
-        subprocess.run(["oiiotool", str(path), "--ch", "R,G,B", "-d", "float", "--compression", "none", "-o",
-                        str(plain)], check=True)
-        raw = plain.read_bytes()
-    assert struct.unpack_from("<i", raw, 0)[0] == 20000630, "not an EXR"
-    assert raw[5] & 0x02 == 0, "tiled EXR"
-    pos, attrs = 8, {}
-    while raw[pos] != 0:
-        name_end = raw.index(b"\0", pos)
-        type_end = raw.index(b"\0", name_end + 1)
-        name, kind = raw[pos:name_end].decode(), raw[name_end + 1:type_end].decode()
-        (size,) = struct.unpack_from("<i", raw, type_end + 1)
-        attrs[name] = (kind, raw[type_end + 5:type_end + 5 + size])
-        pos = type_end + 5 + size
-    pos += 1
-    assert attrs["compression"][1] == b"\0", "compressed EXR"
-    channels, blob = [], attrs["channels"][1]
-    while blob[0] != 0:
-        end = blob.index(b"\0")
-        (pixel_type,) = struct.unpack_from("<i", blob, end + 1)
-        assert pixel_type == 2, "not float"
-        channels.append(blob[:end].decode())
-        blob = blob[end + 1 + 16:]
-    xmin, ymin, xmax, ymax = struct.unpack("<4i", attrs["dataWindow"][1])
-    width, height = xmax - xmin + 1, ymax - ymin + 1
-    offsets = struct.unpack_from(f"<{height}Q", raw, pos)
-    image = np.zeros((height, width, 3), np.float32)
-    for off in offsets:
-        y, size = struct.unpack_from("<ii", raw, off)
-        assert size == 4 * width * len(channels)
-        rows = np.frombuffer(raw, "<f4", count=width * len(channels), offset=off + 8).reshape(len(channels), width)
-        for c, name in enumerate(channels):
-            image[y - ymin, :, "RGB".index(name)] = rows[c]
-    dump = subprocess.run(["oiiotool", "--dumpdata", str(path)], check=True, capture_output=True, text=True).stdout
-    text = np.zeros_like(image)
-    for line in dump.splitlines():
-        line = line.strip()
-        if line.startswith("Pixel ("):
-            coords, values = line[len("Pixel ("):].split("):")
-            x, y = (int(s) for s in coords.split(","))
-            text[y, x] = [float(s) for s in values.split()[:3]]  # the EXR stores R, G, B first
-    assert np.allclose(image, text, rtol=0, atol=1e-8), "the EXR reader and --dumpdata disagree"
-    return image
-
-
 def regenerate():
-    REFERENCE_EXR.parent.mkdir(parents=True, exist_ok=True)
-    cli = build_dir() / "bin" / "lancer"
-    with tempfile.TemporaryDirectory() as tmp:  # the run's report (timings, paths) is not kept
-        subprocess.run([str(cli), "render", "scenes/whitted.json", "-o", str(REFERENCE_EXR), "--set", "film.width=96",
-                        "--set", "film.height=72", "--spp", str(REFERENCE_SPP), "--report",
-                        str(pathlib.Path(tmp) / "report.json")], check=True, cwd=REPO)
-    image = read_exr_rgb(REFERENCE_EXR)
-    assert image.shape == (72, 96, 3)
-    np.save(REFERENCE_NPY, image)
-    print(f"wrote {REFERENCE_EXR} and {REFERENCE_NPY}")
+    regenerate_reference("scenes/whitted.json", REFERENCE_EXR, REFERENCE_NPY, REFERENCE_SPP,
+                         ["film.width=96", "film.height=72"], (72, 96, 3))
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--regenerate"]:
-        regenerate()
-    else:
-        sys.exit(f"usage: {sys.argv[0]} --regenerate")
+    main(regenerate)

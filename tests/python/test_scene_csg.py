@@ -11,17 +11,13 @@ after a change that is meant to alter the image, with
         tests/python/test_scene_csg.py --regenerate
 """
 import json
-import pathlib
-import subprocess
-import sys
-import tempfile
 
 import numpy as np
 import pytest
 
 import lancer
-from render_helpers import REPO, build_dir, render
-from test_render_reference import max_abs, read_exr_rgb, rmse
+from render_helpers import REPO, render
+from reference_images import load_reference, main, max_abs, regenerate_reference, rmse
 
 SCENE = REPO / "scenes" / "csg.json"
 REFERENCE_EXR = REPO / "tests" / "reference" / "csg_96x72.exr"
@@ -59,11 +55,7 @@ def render_settings(scene):
 
 
 def reference():
-    if not REFERENCE_NPY.exists():
-        pytest.fail(f"{REFERENCE_NPY} is missing: regenerate it (see this file's docstring)")
-    ref = np.load(REFERENCE_NPY)
-    assert ref.shape == (72, 96, 3) and ref.dtype == np.float32
-    return ref
+    return load_reference(REFERENCE_NPY, (72, 96, 3))
 
 
 def test_matches_reference_image():
@@ -107,20 +99,8 @@ def test_reference_exr_is_present():
 
 
 def regenerate():
-    REFERENCE_EXR.parent.mkdir(parents=True, exist_ok=True)
-    cli = build_dir() / "bin" / "lancer"
-    with tempfile.TemporaryDirectory() as tmp:
-        subprocess.run([str(cli), "render", "scenes/csg.json", "-o", str(REFERENCE_EXR)] +
-                       [a for s in SETTINGS for a in ("--set", s)] +
-                       ["--spp", str(SPP), "--report", str(pathlib.Path(tmp) / "report.json")], check=True, cwd=REPO)
-    image = read_exr_rgb(REFERENCE_EXR)
-    assert image.shape == (72, 96, 3)
-    np.save(REFERENCE_NPY, image)
-    print(f"wrote {REFERENCE_EXR} and {REFERENCE_NPY}")
+    regenerate_reference("scenes/csg.json", REFERENCE_EXR, REFERENCE_NPY, SPP, SETTINGS, (72, 96, 3))
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--regenerate"]:
-        regenerate()
-    else:
-        sys.exit(f"usage: {sys.argv[0]} --regenerate")
+    main(regenerate)

@@ -18,13 +18,12 @@ looser max abs. The control: hyperboloid1's c from 0.45 to 0.47 (its profile cha
 """
 import json
 import pathlib
-import sys
 
 import numpy as np
-import pytest
 
 import lancer
 from render_helpers import REPO, render
+from reference_images import load_reference, main, max_abs, rmse
 
 SCENE = REPO / "scenes" / "quadrics.json"
 REFERENCE_NPY = REPO / "tests" / "reference" / "quadrics_96x72.npy"
@@ -34,25 +33,13 @@ RMSE_TOL = 1e-3
 MAX_ABS_TOL = 6e-2
 
 
-def rmse(a, b):
-    return float(np.sqrt(np.mean((np.asarray(a, np.float64) - np.asarray(b, np.float64)) ** 2)))
-
-
-def max_abs(a, b):
-    return float(np.max(np.abs(np.asarray(a, np.float64) - np.asarray(b, np.float64))))
-
-
 def object_index(name):
     objects = json.loads(SCENE.read_text())["objects"]
     return next(i for i, o in enumerate(objects) if o.get("name") == name)
 
 
 def reference():
-    if not REFERENCE_NPY.exists():
-        pytest.fail(f"{REFERENCE_NPY} is missing: regenerate it (see this file's docstring)")
-    ref = np.load(REFERENCE_NPY)
-    assert ref.shape == (72, 96, 3) and ref.dtype == np.float32
-    return ref
+    return load_reference(REFERENCE_NPY, (72, 96, 3))
 
 
 def test_scene_loads_the_quadrics_plugin_and_every_kind():
@@ -101,7 +88,4 @@ def regenerate():
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--regenerate"]:
-        regenerate()
-    else:
-        sys.exit(f"usage: {sys.argv[0]} --regenerate")
+    main(regenerate)

@@ -18,16 +18,10 @@ the eight crease edges made semi-sharp (sharpness 3 instead of infinite) gives R
 max abs 0.18, 4.3x and 9x outside; the smooth twin at level 2 instead of 3 gives RMSE 7.3e-3;
 the crease loop removed gives RMSE 7.5e-2.
 """
-import pathlib
-import subprocess
-import sys
-import tempfile
 
-import numpy as np
-import pytest
 
-from render_helpers import REPO, build_dir, render
-from test_render_reference import max_abs, read_exr_rgb, rmse
+from render_helpers import REPO, render
+from reference_images import load_reference, main, max_abs, regenerate_reference, rmse
 
 SCENE = REPO / "scenes" / "subdiv.json"
 REFERENCE_EXR = REPO / "tests" / "reference" / "subdiv_80x60.exr"
@@ -39,11 +33,7 @@ MAX_ABS_TOL = 2e-2
 
 
 def reference():
-    if not REFERENCE_NPY.exists():
-        pytest.fail(f"{REFERENCE_NPY} is missing: regenerate it (see this file's docstring)")
-    ref = np.load(REFERENCE_NPY)
-    assert ref.shape == (60, 80, 3) and ref.dtype == np.float32
-    return ref
+    return load_reference(REFERENCE_NPY, (60, 80, 3))
 
 
 def render_scene(extra=()):
@@ -77,19 +67,8 @@ def test_subdiv_reference_exr_is_present():
 
 
 def regenerate():
-    cli = build_dir() / "bin" / "lancer"
-    with tempfile.TemporaryDirectory() as tmp:
-        subprocess.run([str(cli), "render", str(SCENE.relative_to(REPO)), "-o", str(REFERENCE_EXR), "--spp", str(SPP),
-                        "--report", str(pathlib.Path(tmp) / "report.json")]
-                       + [a for s in SETTINGS for a in ("--set", s)], check=True, cwd=REPO)
-    image = read_exr_rgb(REFERENCE_EXR)
-    assert image.shape == (60, 80, 3)
-    np.save(REFERENCE_NPY, image)
-    print(f"wrote {REFERENCE_EXR} and {REFERENCE_NPY}")
+    regenerate_reference(SCENE.relative_to(REPO), REFERENCE_EXR, REFERENCE_NPY, SPP, SETTINGS, (60, 80, 3))
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--regenerate"]:
-        regenerate()
-    else:
-        sys.exit(f"usage: {sys.argv[0]} --regenerate")
+    main(regenerate)
