@@ -20,19 +20,24 @@ Vec2f sampleFilter(PixelFilter filter, SampleStream& samples) {
   }
 }
 
-Film::Film(int width, int height) : width_(width), height_(height), pixels_(size_t(width) * height) {}
+Film::Film(int width, int height, bool trackVariance)
+    : width_(width), height_(height), pixels_(size_t(width) * height),
+      moments_(trackVariance ? size_t(width) * height : 0) {}
 
 void Film::add(int x, int y, const CameraSample& s) {
-  Pixel& p = pixels_[size_t(y) * width_ + x];
+  size_t index = size_t(y) * width_ + x;
+  Pixel& p = pixels_[index];
   p.radiance += s.radiance;
   p.albedo += s.albedo;
   p.normal += s.normal;
   p.alpha += s.alpha;
   p.depth += s.depth;
-  ++p.count;
-  Color delta = s.radiance - p.mean;
-  p.mean += delta / float(p.count);
-  p.m2 += delta * (s.radiance - p.mean);
+  if (moments_.empty()) return;
+  Moments& m = moments_[index];
+  ++m.count;
+  Color delta = s.radiance - m.mean;
+  m.mean += delta / float(m.count);
+  m.m2 += delta * (s.radiance - m.mean);
 }
 
 ImageChannels Film::resolve(int spp, const std::vector<std::string>& aovs) const {
@@ -64,8 +69,9 @@ ImageChannels Film::resolve(int spp, const std::vector<std::string>& aovs) const
     }
     if (depth) out[c++] = p.depth * inv;
     if (variance) {
-      float n = float(p.count);
-      for (int k = 0; k < 3; ++k) out[c++] = p.count > 1 ? std::max(0.0f, p.m2[k]) / (n * (n - 1)) : 0.0f;
+      Moments m = moments_.empty() ? Moments{} : moments_[i];
+      float n = float(m.count);
+      for (int k = 0; k < 3; ++k) out[c++] = m.count > 1 ? std::max(0.0f, m.m2[k]) / (n * (n - 1)) : 0.0f;
     }
   }
   return image;

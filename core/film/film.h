@@ -18,12 +18,14 @@ Vec2f sampleFilter(PixelFilter filter, SampleStream& samples);
 
 class Film {
  public:
-  Film(int width, int height);
+  // trackVariance: keep the running variance of each pixel (the "variance" AOV). Off, the
+  // film is 44 bytes a pixel instead of 72, which matters for allocation and cache misses.
+  Film(int width, int height, bool trackVariance);
   void add(int x, int y, const CameraSample& sample);
   // The averaged image: R,G,B,A then the AOVs asked for (albedo.R/G/B, N.X/Y/Z, Z,
   // variance.R/G/B). "variance" is the estimated variance of the pixel's mean, per channel:
   // s^2 / n with s^2 the unbiased sample variance of its n radiance samples (0 when n < 2);
-  // its square root is the standard error of the pixel.
+  // its square root is the standard error of the pixel. Zero unless the film tracks variance.
   ImageChannels resolve(int spp, const std::vector<std::string>& aovs) const;
   int width() const { return width_; }
   int height() const { return height_; }
@@ -33,11 +35,14 @@ class Film {
     Color radiance, albedo;
     Vec3f normal;
     float alpha = 0, depth = 0;
+  };
+  struct Moments {
     Color mean, m2;  // Welford's running mean and sum of squared deviations of radiance
     uint32_t count = 0;
   };
   int width_, height_;
   std::vector<Pixel> pixels_;
+  std::vector<Moments> moments_;  // empty unless the film tracks variance
 };
 
 }  // namespace lancer

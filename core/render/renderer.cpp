@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/error.h"
@@ -25,7 +26,8 @@ RenderResult render(const Scene& scene, const RenderOptions& options, RenderCont
 
   constexpr int kTile = 16;
   int tilesX = (x1 - x0 + kTile - 1) / kTile, tilesY = (y1 - y0 + kTile - 1) / kTile;
-  RenderResult result{Film(fs.width, fs.height), spp, threads, {}, 0};
+  bool variance = std::find(fs.aovs.begin(), fs.aovs.end(), "variance") != fs.aovs.end();
+  RenderResult result{Film(fs.width, fs.height, variance), spp, threads, {}, 0};
   control.pixelsDone = 0;
   control.pixelsTotal = int64_t(x1 - x0) * (y1 - y0);
   tbb::enumerable_thread_specific<RayCounters> counters;
