@@ -82,15 +82,7 @@ class CookTorranceMaterial final : public Material {
         if (dot(sc.wo, h) <= 0) return false;
         wi = reflectDirection(sc.wo, h);
       }
-      float cosTheta = dot(sc.n, wi);
-      if (cosTheta <= 0 || dot(sc.ng, wi) <= 0) return false;
-      out.wi = wi;
-      out.pdf = smoothPdf(sc, wi, l);
-      if (!(out.pdf > 0)) return false;
-      out.weight = brdf(sc, wi) * (cosTheta / out.pdf);
-      out.delta = out.transmission = false;
-      out.etaScale = 1;
-      return true;
+      return finishSmoothSample(sc, wi, smoothPdf(sc, wi, l), out);
     }
     int which = x < l.w[0] + l.w[1] + l.w[2] ? 0 : 1;
     sampleIdealLobe(sc, which, which == 0 ? l.kr : l.kt, l.w[2 + which] / l.total, out);

@@ -124,4 +124,15 @@ Color fresnelConductor(float cosThetaI, const Color& eta, const Color& k) {
   return out;
 }
 
+bool Material::finishSmoothSample(const ShadingContext& sc, const Vec3f& wi, float pdf, BsdfSample& out) const {
+  float cosTheta = dot(sc.n, wi);
+  if (cosTheta <= 0 || dot(sc.ng, wi) <= 0 || !(pdf > 0)) return false;
+  out.wi = wi;
+  out.pdf = pdf;
+  out.weight = brdf(sc, wi) * (cosTheta / pdf);
+  out.delta = out.transmission = false;
+  out.etaScale = 1;
+  return true;
+}
+
 }  // namespace lancer

@@ -103,6 +103,10 @@ class Material {
   // internal reflection the kt lobe mirrors, as whitted does). `which` 0 = kr, 1 = kt.
   void sampleIdealLobe(const ShadingContext& sc, int which, const Color& weight, float probability,
                        BsdfSample& out) const;
+  // Fills out for a direction wi drawn from the smooth (non-delta) lobes with density pdf:
+  // weight = brdf * cos / pdf. False when wi is below the shading or geometric surface or
+  // pdf is zero.
+  bool finishSmoothSample(const ShadingContext& sc, const Vec3f& wi, float pdf, BsdfSample& out) const;
 };
 
 // Emits `radiance` and reflects nothing: the visible surface of an `area` light.

@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/geometry/triangle_mesh.h"
+#include "core/scene/params.h"
 #include "core/scene/scene.h"
 
 namespace lancer::accel {
@@ -147,6 +148,16 @@ Mailbox& Mailbox::begin(uint64_t owner, size_t count) {
     box.ray_ = 1;
   }
   return box;
+}
+
+bool readBoundsParameter(const Params& p, Box& bounds) {
+  if (!p.has("bounds")) return false;
+  std::vector<double> b = p.numbers("bounds");
+  if (b.size() != 6 || !(b[0] < b[3] && b[1] < b[4] && b[2] < b[5]))
+    p.fail("bounds", "expected [x0, y0, z0, x1, y1, z1] with x0 < x1, y0 < y1, z0 < z1");
+  bounds.lo = Vec3f(float(b[0]), float(b[1]), float(b[2]));
+  bounds.hi = Vec3f(float(b[3]), float(b[4]), float(b[5]));
+  return true;
 }
 
 uint64_t newAcceleratorId() {

@@ -298,6 +298,10 @@ class Mailbox {
 
 uint64_t newAcceleratorId();
 
+// The optional "bounds" key of the spatial subdivisions: [x0, y0, z0, x1, y1, z1]. Returns
+// false when absent.
+bool readBoundsParameter(const Params& p, Box& bounds);
+
 // Tolerances of the early exit of the cell walks, for one ray: a hit at t ends the walk
 // in a cell whose exit is tExit when t <= tExit - tol(tExit).
 struct ExitTolerance {

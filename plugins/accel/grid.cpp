@@ -271,14 +271,7 @@ std::unique_ptr<Accelerator> makeGrid(const Params& p, BuildContext&) {
     }
     if (total > kMaxCells) p.fail("resolution", "expected at most 2^25 cells, got " + std::to_string(total));
   }
-  if (p.has("bounds")) {
-    std::vector<double> b = p.numbers("bounds");
-    if (b.size() != 6 || !(b[0] < b[3] && b[1] < b[4] && b[2] < b[5]))
-      p.fail("bounds", "expected [x0, y0, z0, x1, y1, z1] with x0 < x1, y0 < y1, z0 < z1");
-    s.hasBounds = true;
-    s.bounds.lo = Vec3f(float(b[0]), float(b[1]), float(b[2]));
-    s.bounds.hi = Vec3f(float(b[3]), float(b[4]), float(b[5]));
-  }
+  s.hasBounds = readBoundsParameter(p, s.bounds);
   return std::make_unique<Grid>(s);
 }
 
