@@ -47,24 +47,10 @@ std::string translated(const std::string& type, Vec3d c, const std::string& extr
   return s.str();
 }
 
-struct Hit {
-  bool hit = false;
-  float t = 0;
-  SurfaceHit s;
-};
+using test::Hit;
 
 Hit trace(const Built& b, Vec3f o, Vec3f d, float tMin = 0) {
-  Ray r;
-  r.origin = o;
-  r.direction = d;
-  r.tMin = tMin;
-  RayHit rh;
-  Hit h;
-  if (!b.embree->intersect(r, rh)) return h;
-  h.hit = true;
-  h.t = rh.t;
-  h.s = b.shape->surfaceHit(r, rh);
-  return h;
+  return test::trace(*b.embree, [&](uint32_t) -> const Shape& { return *b.shape; }, o, d, tMin, kCameraRayMask);
 }
 
 bool finite(const Hit& h) {

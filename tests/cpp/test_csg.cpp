@@ -55,25 +55,11 @@ std::string cubeMesh(Vec3d lo, Vec3d hi, const std::string& extra = "") {
   return s.str();
 }
 
-struct Hit {
-  bool hit = false;
-  float t = 0;
-  SurfaceHit s;
-};
+using test::Hit;
 
 Hit trace(const Scene& scene, Vec3f o, Vec3f d, float tMin = 0) {
-  Ray r;
-  r.origin = o;
-  r.direction = d;
-  r.tMin = tMin;
-  r.mask = kSecondaryRayMask;
-  RayHit rh;
-  Hit h;
-  if (!scene.embree->intersect(r, rh)) return h;
-  h.hit = true;
-  h.t = rh.t;
-  h.s = scene.objects[rh.geomId].shape->surfaceHit(r, rh);
-  return h;
+  auto shapeOf = [&](uint32_t id) -> const Shape& { return *scene.objects[id].shape; };
+  return test::trace(*scene.embree, shapeOf, o, d, tMin, kSecondaryRayMask);
 }
 
 bool finite(const Hit& h) {

@@ -16,6 +16,30 @@ std::unique_ptr<T> build(TypeCategory category, const Json& dict) {
   return context.create<T>(category, Params(dict, "test", "x"));
 }
 
+// One ray's closest hit, with the SurfaceHit of the shape it hit.
+struct Hit {
+  bool hit = false;
+  float t = 0;
+  SurfaceHit s;
+};
+
+// Traces (o, d) against `embree`; shapeOf(geomId) names the shape that owns a hit.
+template <typename ShapeOf>
+Hit trace(const EmbreeScene& embree, ShapeOf shapeOf, Vec3f o, Vec3f d, float tMin, uint32_t mask) {
+  Ray r;
+  r.origin = o;
+  r.direction = d;
+  r.tMin = tMin;
+  r.mask = mask;
+  RayHit rh;
+  Hit h;
+  if (!embree.intersect(r, rh)) return h;
+  h.hit = true;
+  h.t = rh.t;
+  h.s = shapeOf(rh.geomId).surfaceHit(r, rh);
+  return h;
+}
+
 inline std::unique_ptr<Scene> scene(const char* text) {
   return loadSceneJson(Json::parse(text), "test", LANCER_SOURCE_DIR);
 }

@@ -48,23 +48,10 @@ std::vector<Crossing> crossingsOf(const Built& b, Vec3d o, Vec3d d) {
   return out;
 }
 
-struct Hit {
-  bool hit = false;
-  float t = 0;
-  SurfaceHit s;
-};
+using test::Hit;
 
 Hit trace(const Built& b, Vec3f o, Vec3f d) {
-  Ray r;
-  r.origin = o;
-  r.direction = d;
-  RayHit rh;
-  Hit h;
-  if (!b.embree->intersect(r, rh)) return h;
-  h.hit = true;
-  h.t = rh.t;
-  h.s = b.shape->surfaceHit(r, rh);
-  return h;
+  return test::trace(*b.embree, [&](uint32_t) -> const Shape& { return *b.shape; }, o, d, 0, kCameraRayMask);
 }
 
 // The entry of a ray into the sphere |p - c| = radius (d unit), or -1.
