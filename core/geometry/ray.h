@@ -22,6 +22,14 @@ struct Ray {
   uint32_t mask = kCameraRayMask;
 };
 
+// The rays through the neighbouring pixels (one pixel right: x, one pixel down: y),
+// carried beside a camera ray and through its mirror and refraction bounces (Igehy's
+// ray differentials) so that a hit knows the footprint of its pixel. Directions are unit.
+struct RayDifferential {
+  bool valid = false;
+  Vec3f xOrigin, xDirection, yOrigin, yDirection;
+};
+
 // What Embree reports for the closest hit: which primitive, where along the ray and
 // where on the primitive. Shapes turn it into a SurfaceHit.
 struct RayHit {

@@ -18,6 +18,11 @@ struct SurfaceHit {
   Vec3f ns;          // unit shading normal, in the hemisphere of ng
   Vec2f uv;          // surface parameterisation
   Vec3f objectP;     // the point in the object's own space (solid textures)
+  // Tangents of the parameterisation, dp/du and dp/dv, and the derivatives of the unit
+  // shading normal, dn/du and dn/dv, all in world space. Shapes without a (u,v) leave
+  // them zero: bump mapping then builds a frame around ns, and reflected ray
+  // differentials treat the surface as locally flat.
+  Vec3f dpdu, dpdv, dndu, dndv;
   uint32_t primId = 0;
   Vec2f barycentric; // Embree's (u, v) for triangles: weights of vertices 1 and 2
 };

@@ -1,5 +1,11 @@
-// Textures: functions of the shading point that give a colour. Any colour or scalar
-// material parameter may be a texture ({"texture": NAME}); ColorInput holds either.
+// Textures: functions of the shading point that give a colour or a scalar. Any colour
+// material parameter, `transparency`, `alpha`, `bump` and `normal_map` may name one
+// ({"texture": NAME}); ColorInput holds either a constant or a texture.
+//
+// A query carries three views of the point (world, object space for solid textures,
+// (u,v) for mapped images) and the footprint of one pixel there, from the ray
+// differentials (see docs/textures.md): filtered textures integrate over it, bump
+// mapping differentiates at its scale. A zero footprint asks for a point lookup.
 #pragma once
 #include <string>
 
@@ -10,16 +16,46 @@ namespace lancer {
 class Params;
 class BuildContext;
 
+// A linear map of 3-vectors (world to object space), row-major.
+struct Linear3 {
+  float m[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  Vec3f operator()(const Vec3f& v) const {
+    return {m[0] * v.x + m[1] * v.y + m[2] * v.z, m[3] * v.x + m[4] * v.y + m[5] * v.z,
+            m[6] * v.x + m[7] * v.y + m[8] * v.z};
+  }
+};
+
 struct TextureQuery {
   Vec3f p;        // world space
   Vec3f objectP;  // object space: solid textures follow the object
   Vec2f uv;
+  Vec3f n;        // unit shading normal before bump, world space, outward
+  Vec3f objectN;  // the same normal in object space (unit), for box projections
+  // The footprint of one pixel: how p and (u,v) change towards the neighbouring pixel
+  // in x and in y. All zero when unknown (after a diffuse bounce): point lookups.
+  Vec3f dpdx, dpdy;
+  float dudx = 0, dvdx = 0, dudy = 0, dvdy = 0;
+  // The parameterisation's tangents in world space; zero when the shape has none.
+  Vec3f dpdu, dpdv;
+  // World vectors to object space (dpdx, dpdu, ... for solid textures); null: identity.
+  const Linear3* toObject = nullptr;
+
+  Vec3f objectVector(const Vec3f& v) const { return toObject ? (*toObject)(v) : v; }
+  bool hasFootprint() const { return !isBlack(dpdx) || !isBlack(dpdy); }
 };
 
 class Texture {
  public:
   virtual ~Texture() = default;
   virtual Color evaluate(const TextureQuery& query) const = 0;
+  // A scalar view (height for bump, t for transparency): the mean of the channels
+  // unless the texture says otherwise (single-channel images give their channel).
+  virtual float evaluateScalar(const TextureQuery& query) const;
+  // Opacity for `alpha` cut-outs: an image's alpha channel when it has one, else the scalar.
+  virtual float evaluateAlpha(const TextureQuery& query) const { return evaluateScalar(query); }
+  // Exact derivatives of evaluateScalar() with respect to u and v, for analytic height
+  // functions; false (the default) makes bump mapping take finite differences.
+  virtual bool scalarDerivatives(const TextureQuery&, float& /*dFdu*/, float& /*dFdv*/) const { return false; }
   // An upper bound of evaluate() per channel (energy checks of materials).
   virtual Color maxValue() const = 0;
 };
