@@ -204,8 +204,8 @@ void writeBinaryPly(const std::string& path, const Mesh& m) {
 class HitIdIntegrator final : public lancer::Integrator {
  public:
   bool usesLighting() const override { return false; }
-  lancer::CameraSample trace(const lancer::Scene& scene, const lancer::Ray& ray, lancer::SampleStream&,
-                             lancer::RayCounters& counters) const override {
+  lancer::CameraSample trace(const lancer::Scene& scene, const lancer::Ray& ray, const lancer::RayDifferential&,
+                             lancer::SampleStream&, lancer::RayCounters& counters) const override {
     lancer::CameraSample out;
     ++counters.camera;
     lancer::RayHit rh;
@@ -340,7 +340,7 @@ double stageTrace(const lancer::Scene& scene, int threads, std::vector<BareHit>&
   return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext&, lancer::RayCounters& counters) {
     lancer::SampleStream samples = pixelStream(scene, x, y);
     lancer::Ray ray = cameraRay(scene, x, y, samples);
-    lancer::CameraSample cs = integrator.trace(scene, ray, samples, counters);
+    lancer::CameraSample cs = integrator.trace(scene, ray, lancer::RayDifferential(), samples, counters);
     hits[size_t(y) * width + x] = {cs.alpha > 0 ? 0u : RTC_INVALID_GEOMETRY_ID, 0, cs.depth + cs.albedo.x + cs.normal.y};
   });
 }

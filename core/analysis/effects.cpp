@@ -45,6 +45,7 @@ Effects analyseEffects(const Scene& scene) {
   std::set<const Material*> used;
   size_t castingShadows = 0;
   std::set<std::string> reflective, transmissive, transparent, textured, emissive, gouraud, gouraudFallback;
+  std::set<std::string> bumped, cutout;
   for (const SceneObject& o : scene.objects) {
     used.insert(o.material);
     if (o.castsShadows) ++castingShadows;
@@ -57,6 +58,8 @@ Effects analyseEffects(const Scene& scene) {
     if (m->transparency.enabled()) transparent.insert(label);
     if (m->usesTextures()) textured.insert(label);
     if (!isBlack(m->emission)) emissive.insert(label);
+    if (m->normalPerturbation.enabled()) bumped.insert(label);
+    if (m->alpha.enabled()) cutout.insert(label);
   }
 
   bool anyDirect = false, anyShadow = false;
@@ -126,6 +129,23 @@ Effects analyseEffects(const Scene& scene) {
   e.textures = !textured.empty();
   e.list.push_back({"textures", e.textures,
                     textured.empty() ? "no material in use takes a texture" : "textures in " + quotedList(textured)});
+  e.bump = !bumped.empty();
+  e.list.push_back({"bump_mapping", e.bump,
+                    e.bump ? "bump or normal_map in " + quotedList(bumped) : "no material in use perturbs its normal"});
+  e.alphaCutouts = !cutout.empty();
+  e.list.push_back({"alpha_cutouts", e.alphaCutouts,
+                    e.alphaCutouts ? "alpha < 1 in " + quotedList(cutout) + ": camera, secondary and shadow rays skip the holes"
+                                   : "no material in use has an alpha"});
+  std::set<std::string> filtered;
+  if (e.textures)
+    for (const auto& t : scene.textures)
+      if (t->usesFootprint()) filtered.insert(t->name.empty() ? "(unnamed)" : t->name);
+  e.rayDifferentials = !filtered.empty() || e.bump;
+  std::string differentialsWhy = "no texture filters over a pixel footprint and no bump mapping";
+  if (!filtered.empty()) differentialsWhy = "textures " + quotedList(filtered) + " filter over the pixel footprint";
+  if (e.bump) differentialsWhy += std::string(filtered.empty() ? "" : "; ") + "bump mapping differentiates at the footprint's scale";
+  if (e.rayDifferentials && filtered.empty()) differentialsWhy = "bump mapping differentiates at the footprint's scale";
+  e.list.push_back({"ray_differentials", e.rayDifferentials, differentialsWhy});
   e.emission = !emissive.empty();
   e.list.push_back({"emission", e.emission,
                     emissive.empty() ? "no emitting surface" : "emission in " + quotedList(emissive)});

@@ -17,4 +17,17 @@ void Camera::readFrame(const Params& params) {
   up_ = cross(right_, forward_);
 }
 
+RayDifferential Camera::generateDifferential(Vec2f filmPos, Vec2f lens, const Ray& centre, float scale) const {
+  RayDifferential d;
+  Ray rx = generateRay({filmPos.x + 1, filmPos.y}, lens);
+  Ray ry = generateRay({filmPos.x, filmPos.y + 1}, lens);
+  Vec3f dir = normalize(centre.direction);
+  d.xOrigin = centre.origin + (rx.origin - centre.origin) * scale;
+  d.yOrigin = centre.origin + (ry.origin - centre.origin) * scale;
+  d.xDirection = normalize(dir + (normalize(rx.direction) - dir) * scale);
+  d.yDirection = normalize(dir + (normalize(ry.direction) - dir) * scale);
+  d.valid = isFinite(d.xDirection) && isFinite(d.yDirection);
+  return d;
+}
+
 }  // namespace lancer

@@ -16,6 +16,10 @@ class Camera {
   }
   // filmPos in pixels, (0,0) at the top-left corner of the image; lens in [0,1)^2.
   virtual Ray generateRay(Vec2f filmPos, Vec2f lens) const = 0;
+  // The rays through the film positions one pixel right and one pixel down, with the
+  // same lens sample, moved towards the centre ray by `scale` (the footprint of one of
+  // several samples in a pixel is narrower than the pixel). Works for every camera.
+  RayDifferential generateDifferential(Vec2f filmPos, Vec2f lens, const Ray& centre, float scale) const;
   virtual bool hasLens() const { return false; }
   // True when all camera rays are parallel (the eye is at infinity).
   virtual bool isParallel() const { return false; }

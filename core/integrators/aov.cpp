@@ -4,6 +4,8 @@
 // look at a scene's geometry quickly, and by the primary-ray benchmark to measure the
 // engine's overhead over bare Embree.
 #include "core/integrators/integrator.h"
+#include "core/integrators/shading.h"
+#include "core/integrators/visibility.h"
 #include "core/plugin/registry.h"
 #include "core/scene/build_context.h"
 
@@ -16,24 +18,24 @@ class AovIntegrator final : public Integrator {
   explicit AovIntegrator(const Params& params) { readCommon(params); }
   bool usesLighting() const override { return false; }
 
-  CameraSample trace(const Scene& scene, const Ray& ray, SampleStream&, RayCounters& counters) const override {
+  CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& differential,
+                     SampleStream&, RayCounters& counters) const override {
     CameraSample out;
     ++counters.camera;
+    Ray ray = cameraRay;
     if (!isValidRay(ray)) {
       ++counters.invalid;
       return out;
     }
     RayHit rh;
-    if (!scene.accelerator->intersect(ray, rh)) {
+    if (!intersectSurface(scene, ray, rh)) {
       out.radiance = scene.background;
       return out;
     }
-    const SceneObject& object = scene.objects[rh.geomId];
-    SurfaceHit hit = object.shape->surfaceHit(ray, rh);
-    Vec3f wo = -ray.direction;
-    Vec3f ng = faceForward(hit.ng, wo);
-    ShadingContext sc{hit.p, faceForward(object.shading == ShadingMode::Flat ? hit.ng : hit.ns, ng), ng, wo,
-                      TextureQuery{hit.p, hit.objectP, hit.uv}};
+    ShadedHit shaded = shadeHit(scene, ray, differential, rh);
+    const SceneObject& object = *shaded.object;
+    const SurfaceHit& hit = shaded.hit;
+    const ShadingContext& sc = shaded.sc;
     out.alpha = 1;
     out.albedo = object.material->diffuse(sc);
     out.radiance = out.albedo;

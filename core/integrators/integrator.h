@@ -39,8 +39,9 @@ class Integrator {
   virtual bool usesLighting() const { return true; }
   // Called once before rendering, with the scene fully built and analysed.
   virtual void prepare(const Scene&) {}
-  virtual CameraSample trace(const Scene& scene, const Ray& cameraRay, SampleStream& samples,
-                             RayCounters& counters) const = 0;
+  // differential: the neighbouring pixels' rays (texture footprints); may be invalid.
+  virtual CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& differential,
+                             SampleStream& samples, RayCounters& counters) const = 0;
 
   // The keys every integrator shares: type, max_depth (ray segments, camera ray
   // included) and min_contribution. Factories call it first.

@@ -27,7 +27,9 @@
 #include <cmath>
 
 #include "core/integrators/integrator.h"
+#include "core/integrators/shading.h"
 #include "core/integrators/shadow_rays.h"
+#include "core/integrators/visibility.h"
 #include "core/lights/area_light.h"
 #include "core/lights/environment_light.h"
 #include "core/math/float_error.h"
@@ -89,13 +91,16 @@ class PathIntegrator final : public Integrator {
     selectPdf_ = entries_.empty() ? 0.0f : 1.0f / float(entries_.size());
   }
 
-  CameraSample trace(const Scene& scene, const Ray& cameraRay, SampleStream& samples,
-                     RayCounters& counters) const override {
+  CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& cameraDifferential,
+                     SampleStream& samples, RayCounters& counters) const override {
     CameraSample out;
     ++counters.camera;
     Color result(0.f), beta(1.f);
     float etaProduct = 1;
     Ray ray = cameraRay;
+    // Kept through delta lobes (mirrors, refraction) and null events; a rough or diffuse
+    // bounce spreads the footprint beyond what differentials describe: point lookups.
+    RayDifferential differential = cameraDifferential;
     int depth = 1;          // segments traced so far, the current one included
     bool prevDelta = true;  // the camera, or a delta lobe: emitters count fully
     float prevPdf = 0;
@@ -111,18 +116,17 @@ class PathIntegrator final : public Integrator {
       RayHit rh;
       // Camera rays may come unnormalised; every later direction is unit already.
       Vec3f dir = depth == 1 && nulls == 0 ? normalize(ray.direction) : ray.direction;
-      if (!scene.accelerator->intersect(ray, rh)) {
+      if (!intersectSurface(scene, ray, rh)) {
         result += beta * escaped(dir, depth == 1, prevDelta, prevPdf);
         break;
       }
-      const SceneObject& object = scene.objects[rh.geomId];
-      SurfaceHit hit = object.shape->surfaceHit(ray, rh);
-      Vec3f wo = -dir;
-      bool frontFace = dot(hit.ng, wo) > 0;
-      Vec3f ng = frontFace ? hit.ng : -hit.ng;
-      Vec3f ns = faceForward(object.shading == ShadingMode::Flat ? hit.ng : hit.ns, ng);
-      ShadingContext sc{hit.p, ns, ng, wo, TextureQuery{hit.p, hit.objectP, hit.uv}, frontFace};
-      const Material& m = *object.material;
+      ShadedHit shaded = shadeHit(scene, ray, differential, rh);
+      const SurfaceHit& hit = shaded.hit;
+      const ShadingContext& sc = shaded.sc;
+      const Vec3f& ns = sc.n;
+      const Vec3f& wo = sc.wo;
+      bool frontFace = sc.frontFace;
+      const Material& m = *shaded.object->material;
       if (firstHit) {
         firstHit = false;
         out.alpha = 1;
@@ -133,7 +137,7 @@ class PathIntegrator final : public Integrator {
 
       // Transparency: continue straight on with probability t (a null event).
       if (scene.effects.transparency && m.transparency.enabled() && nulls < 64) {
-        float t = m.transparency.at(dot(ns, wo));
+        float t = m.transparency.at(dot(ns, wo), sc.texture);
         if (t > 0 && samples.next1D() < t) {
           ++nulls;
           ++counters.transparency;
@@ -173,6 +177,7 @@ class PathIntegrator final : public Integrator {
       Vec2f u = samples.next2D();
       BsdfSample bs;
       if (!m.sample(sc, uLobe, u, bs)) break;
+      if (!bs.delta && !bs.transmission) bs.weight *= bumpShadowing(sc, bs.wi);
       if (!isFinite(bs.weight) || isBlack(bs.weight)) break;
       beta *= bs.weight;
       etaProduct *= bs.etaScale;
@@ -193,6 +198,9 @@ class PathIntegrator final : public Integrator {
         beta = beta / q;
       }
       ray = spawn(hit, bs.wi);
+      if (!bs.delta) differential.valid = false;
+      else if (bs.transmission) differential = refractDifferential(shaded, differential, bs.wi, frontFace ? 1 / m.ior : m.ior);
+      else differential = reflectDifferential(shaded, differential, bs.wi);
     }
     out.radiance = result;
     return out;
@@ -254,6 +262,7 @@ class PathIntegrator final : public Integrator {
     Color f = m.eval(sc, ls.wi);
     if (isBlack(f)) return Color(0.f);
     Color c = f * ls.value * (std::abs(cosN) / selectPdf_);
+    if (cosN > 0) c *= bumpShadowing(sc, ls.wi);
     if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, m.pdf(sc, ls.wi));
     if (e.shadowTest) {
       float visibility = shadowTransmittance(scene, hit.p, hit.pError, hit.ng, ls, counters);

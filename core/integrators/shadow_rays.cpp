@@ -1,5 +1,6 @@
 #include "core/integrators/shadow_rays.h"
 
+#include "core/integrators/visibility.h"
 #include "core/math/float_error.h"
 
 namespace lancer {
@@ -22,15 +23,18 @@ float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pErro
     ++counters.invalid;
     return 0;
   }
-  if (!scene.effects.transparentShadows) return scene.accelerator->occluded(r) ? 0.0f : 1.0f;
+  if (!scene.effects.transparentShadows && !scene.effects.alphaCutouts)
+    return scene.accelerator->occluded(r) ? 0.0f : 1.0f;
   float transmittance = 1;
   for (int segment = 0; segment < 64; ++segment) {
     RayHit rh;
-    if (!scene.accelerator->intersect(r, rh)) return transmittance;
+    if (!intersectSurface(scene, r, rh)) return transmittance;
     const SceneObject& object = scene.objects[rh.geomId];
+    const Transparency& transparency = object.material->transparency;
+    if (!scene.effects.transparentShadows || !transparency.enabled()) return 0;
     SurfaceHit hit = object.shape->surfaceHit(r, rh);
     Vec3f d = normalize(r.direction);
-    float t = object.material->transparency.at(dot(hit.ns, d));
+    float t = transparency.at(dot(hit.ns, d), pointQuery(object, hit));
     if (t <= 0) return 0;
     transmittance *= t;
     // Continue from just past the surface, towards the same end point.

@@ -15,7 +15,9 @@
 
 #include "core/geometry/triangle_mesh.h"
 #include "core/integrators/integrator.h"
+#include "core/integrators/shading.h"
 #include "core/integrators/shadow_rays.h"
+#include "core/integrators/visibility.h"
 #include "core/lights/environment_light.h"
 #include "core/math/float_error.h"
 #include "core/math/optics.h"
@@ -37,31 +39,26 @@ class WhittedIntegrator final : public Integrator {
     background_ = scene.background;
   }
 
-  CameraSample trace(const Scene& scene, const Ray& ray, SampleStream& samples,
-                     RayCounters& counters) const override {
+  CameraSample trace(const Scene& scene, const Ray& ray, const RayDifferential& differential,
+                     SampleStream& samples, RayCounters& counters) const override {
     CameraSample out;
     ++counters.camera;
-    out.radiance = radiance(scene, ray, 1, Color(1.f), samples, counters, &out);
+    out.radiance = radiance(scene, ray, differential, 1, Color(1.f), samples, counters, &out);
     return out;
   }
 
  private:
-  struct Shading {
-    const SceneObject* object;
-    SurfaceHit hit;
-    ShadingContext sc;
-    bool frontFace;
-  };
-
-  Color radiance(const Scene& scene, const Ray& ray, int depth, const Color& weight, SampleStream& samples,
-                 RayCounters& counters, CameraSample* firstHit) const {
+  // differential: of `ray` (the camera's, carried through mirrors and refractions;
+  // invalid when unknown).
+  Color radiance(const Scene& scene, Ray ray, const RayDifferential& differential, int depth, const Color& weight,
+                 SampleStream& samples, RayCounters& counters, CameraSample* firstHit) const {
     if (!isValidRay(ray)) {
       ++counters.invalid;
       return Color(0.f);
     }
     RayHit rh;
-    if (!scene.accelerator->intersect(ray, rh)) return leaves(ray);
-    Shading s = shade(scene, ray, rh);
+    if (!intersectSurface(scene, ray, rh)) return leaves(ray);
+    ShadedHit s = shadeHit(scene, ray, differential, rh);
     const Material& m = *s.object->material;
     if (firstHit) {
       firstHit->alpha = 1;
@@ -71,10 +68,10 @@ class WhittedIntegrator final : public Integrator {
     }
 
     Color result(0.f);
-    if (scene.effects.emission && !isBlack(m.emission) && (s.frontFace || m.twoSided)) result += m.emission;
+    if (scene.effects.emission && !isBlack(m.emission) && (s.sc.frontFace || m.twoSided)) result += m.emission;
     if (depth >= settings.maxDepth) return result;  // the last segment sees emitters only
 
-    float t = scene.effects.transparency ? m.transparency.at(dot(s.sc.n, s.sc.wo)) : 0.0f;
+    float t = scene.effects.transparency ? m.transparency.at(dot(s.sc.n, s.sc.wo), s.sc.texture) : 0.0f;
     Color surface = directLight(scene, s, ray, depth == 1 && scene.camera->isParallel(), samples, counters);
     if (scene.effects.ambient) surface += m.diffuse(s.sc) * ambient_;
 
@@ -85,13 +82,14 @@ class WhittedIntegrator final : public Integrator {
     if (scene.effects.refraction) {
       if (!isBlack(kt)) {
         // Entering through the side of the geometric normal bends by 1 / ior.
-        float eta = s.frontFace ? 1 / m.ior : m.ior;
+        float eta = s.sc.frontFace ? 1 / m.ior : m.ior;
         Vec3f wt;
         if (refractDirection(s.sc.wo, s.sc.n, eta, wt)) {
           Color w = surfaceWeight * kt;
           if (maxComponent(w) >= settings.minContribution) {
             ++counters.refraction;
-            surface += kt * radiance(scene, spawn(s.hit, wt), depth + 1, w, samples, counters, nullptr);
+            surface += kt * radiance(scene, spawn(s.hit, wt), refractDifferential(s, differential, wt, eta), depth + 1, w,
+                                     samples, counters, nullptr);
           }
         } else {
           kr += kt;  // total internal reflection: the transmitted weight goes to the mirror ray
@@ -103,7 +101,8 @@ class WhittedIntegrator final : public Integrator {
       if (maxComponent(w) >= settings.minContribution) {
         ++counters.reflection;
         Vec3f wr = reflectDirection(s.sc.wo, s.sc.n);
-        surface += kr * radiance(scene, spawn(s.hit, wr), depth + 1, w, samples, counters, nullptr);
+        surface += kr * radiance(scene, spawn(s.hit, wr), reflectDifferential(s, differential, wr), depth + 1, w,
+                                 samples, counters, nullptr);
       }
     }
     result += surface * (1 - t);
@@ -111,22 +110,9 @@ class WhittedIntegrator final : public Integrator {
     if (t > 0 && maxComponent(weight * t) >= settings.minContribution) {
       ++counters.transparency;
       Vec3f d = normalize(ray.direction);
-      result += radiance(scene, spawn(s.hit, d), depth + 1, weight * t, samples, counters, nullptr) * t;
+      result += radiance(scene, spawn(s.hit, d), differential, depth + 1, weight * t, samples, counters, nullptr) * t;
     }
     return result;
-  }
-
-  Shading shade(const Scene& scene, const Ray& ray, const RayHit& rh) const {
-    Shading s;
-    s.object = &scene.objects[rh.geomId];
-    s.hit = s.object->shape->surfaceHit(ray, rh);
-    Vec3f wo = -normalize(ray.direction);
-    s.frontFace = dot(s.hit.ng, wo) > 0;
-    Vec3f ng = s.frontFace ? s.hit.ng : -s.hit.ng;
-    Vec3f ns = s.object->shading == ShadingMode::Flat ? s.hit.ng : s.hit.ns;
-    ns = faceForward(ns, ng);
-    s.sc = ShadingContext{s.hit.p, ns, ng, wo, TextureQuery{s.hit.p, s.hit.objectP, s.hit.uv}, s.frontFace};
-    return s;
   }
 
   static Ray spawn(const SurfaceHit& hit, const Vec3f& direction) {
@@ -139,7 +125,7 @@ class WhittedIntegrator final : public Integrator {
 
   // eyeAtInfinity: the ray comes from a parallel camera, so every vertex sees the eye
   // along the same direction rather than towards the ray's own origin.
-  Color directLight(const Scene& scene, const Shading& s, const Ray& ray, bool eyeAtInfinity,
+  Color directLight(const Scene& scene, const ShadedHit& s, const Ray& ray, bool eyeAtInfinity,
                     SampleStream& samples, RayCounters& counters) const {
     const TriangleMesh* mesh = s.object->shading == ShadingMode::Gouraud ? s.object->shape->triangleMesh() : nullptr;
     if (!mesh) return directLightAt(scene, s.sc, s.hit.p, s.hit.pError, s.sc.ng, *s.object->material, samples, counters);
@@ -155,6 +141,7 @@ class WhittedIntegrator final : public Integrator {
       vc.wo = eyeAtInfinity ? s.sc.wo : normalize(ray.origin - pv);
       vc.n = faceForward(mesh->normal(tri[k]), s.sc.ng);
       if (isBlack(vc.n)) vc.n = s.sc.ng;
+      vc.bumped = false;  // the vertex normals stand in for the shading normal
       sum += directLightAt(scene, vc, pv, mesh->vertexError(tri[k]), s.sc.ng, *s.object->material, samples, counters) * b[k];
     }
     return sum;
@@ -177,7 +164,7 @@ class WhittedIntegrator final : public Integrator {
         if (cosTheta <= 0 || dot(ng, ls.wi) <= 0) continue;
         Color f = m.brdf(sc, ls.wi);
         if (isBlack(f)) continue;
-        Color contribution = f * ls.value * cosTheta;
+        Color contribution = f * ls.value * (cosTheta * bumpShadowing(sc, ls.wi));
         if (scene.effects.shadowRays[i]) {
           float visibility = shadowTransmittance(scene, p, pError, ng, ls, counters);
           if (visibility == 0) continue;

@@ -25,8 +25,8 @@ namespace {
 
 class ConductorMaterial final : public Material {
  public:
-  explicit ConductorMaterial(const Params& params) {
-    readSurfaceCommon(params);
+  ConductorMaterial(const Params& params, BuildContext& context) {
+    readSurfaceCommon(params, context);
     bool hasEta = params.has("eta"), hasK = params.has("k"), hasR = params.has("reflectance");
     if ((hasEta || hasK) && hasR)
       params.fail("reflectance", "give either eta and k (exact Fresnel) or reflectance (constant), not both");
@@ -119,8 +119,8 @@ class ConductorMaterial final : public Material {
 
 }  // namespace
 
-LANCER_REGISTER_TYPE(Material, "conductor", [](const Params& p, BuildContext&) -> std::unique_ptr<Material> {
-  return std::make_unique<ConductorMaterial>(p);
+LANCER_REGISTER_TYPE(Material, "conductor", [](const Params& p, BuildContext& c) -> std::unique_ptr<Material> {
+  return std::make_unique<ConductorMaterial>(p, c);
 });
 
 }  // namespace lancer

@@ -22,8 +22,8 @@ namespace {
 
 class DielectricMaterial final : public Material {
  public:
-  explicit DielectricMaterial(const Params& params) {
-    readSurfaceCommon(params);
+  DielectricMaterial(const Params& params, BuildContext& context) {
+    readSurfaceCommon(params, context);
     ior = float(params.positive("ior", 1.5));
     // kr and kt are not keys of a dielectric: non-zero here so that the scene analysis
     // (and whitted's effect flags) see a mirror and a transmission; whittedWeights gives
@@ -70,8 +70,8 @@ class DielectricMaterial final : public Material {
 
 }  // namespace
 
-LANCER_REGISTER_TYPE(Material, "dielectric", [](const Params& p, BuildContext&) -> std::unique_ptr<Material> {
-  return std::make_unique<DielectricMaterial>(p);
+LANCER_REGISTER_TYPE(Material, "dielectric", [](const Params& p, BuildContext& c) -> std::unique_ptr<Material> {
+  return std::make_unique<DielectricMaterial>(p, c);
 });
 
 }  // namespace lancer

@@ -15,7 +15,7 @@ namespace {
 class DiffuseMaterial final : public Material {
  public:
   DiffuseMaterial(const Params& params, BuildContext& context) {
-    readSurfaceCommon(params);
+    readSurfaceCommon(params, context);
     reflectance_ = readColorInput(params, "reflectance", Color(0.5f), context);
     Color r = reflectance_.upperBound();
     const char* channel[] = {"red", "green", "blue"};
@@ -27,7 +27,7 @@ class DiffuseMaterial final : public Material {
 
   Color brdf(const ShadingContext& sc, const Vec3f&) const override { return reflectance_.eval(sc.texture) * kInvPi; }
   Color diffuse(const ShadingContext& sc) const override { return reflectance_.eval(sc.texture); }
-  bool usesTextures() const override { return reflectance_.texture != nullptr; }
+  bool usesTextures() const override { return Material::usesTextures() || reflectance_.texture; }
 
   bool sample(const ShadingContext& sc, float, Vec2f u, BsdfSample& out) const override {
     Vec3f wi = Frame(sc.n).toWorld(squareToCosineHemisphere(u));

@@ -8,7 +8,9 @@
 
 namespace lancer {
 
-bool Material::usesTextures() const { return kr.texture || kt.texture; }
+bool Material::usesTextures() const {
+  return kr.texture || kt.texture || transparency.texture || alpha.texture || normalPerturbation.enabled();
+}
 
 Color Material::eval(const ShadingContext& sc, const Vec3f& wi) const {
   if (dot(sc.n, wi) <= 0 || dot(sc.ng, wi) <= 0) return Color(0.f);
@@ -58,13 +60,26 @@ void Material::sampleIdealLobe(const ShadingContext& sc, int which, const Color&
   out.wi = reflectDirection(sc.wo, sc.n);
 }
 
-void Material::readSurfaceCommon(const Params& params) {
+void Material::readSurfaceCommon(const Params& params, BuildContext& context) {
   name = params.string("name", "");
   emission = params.color("emission", Color(0.f));
   twoSided = params.boolean("two_sided", false);
+  normalPerturbation = readNormalPerturbation(params, context);
+  if (params.has("alpha")) {
+    if (auto texture = params.textureReference("alpha")) {
+      alpha.texture = context.texture(params, "alpha", *texture);
+      alpha.textureName = *texture;
+    } else {
+      alpha.value = float(params.nonNegative("alpha"));
+      if (alpha.value > 1) params.fail("alpha", "expected a number in [0, 1], got " + describeJson(params.raw("alpha")));
+    }
+  }
   if (params.has("transparency")) {
     const Json& t = params.raw("transparency");
-    if (t.is_number()) {
+    if (t.is_object() && t.contains("texture")) {
+      transparency.kind = Transparency::Kind::Textured;
+      transparency.texture = context.texture(params, "transparency", *params.textureReference("transparency"));
+    } else if (t.is_number()) {
       transparency.kind = Transparency::Kind::Constant;
       transparency.t = float(params.nonNegative("transparency"));
       if (transparency.t > 1) params.fail("transparency", "expected a number in [0, 1], got " + describeJson(t));
@@ -86,7 +101,7 @@ void Material::readCommon(const Params& params, BuildContext& context) {
   kr = readColorInput(params, "kr", Color(0.f), context);
   kt = readColorInput(params, "kt", Color(0.f), context);
   ior = float(params.positive("ior", 1.5));
-  readSurfaceCommon(params);  // emission, two_sided, transparency
+  readSurfaceCommon(params, context);  // emission, two_sided, transparency, alpha, bump
 }
 
 float fresnelDielectric(float cosThetaI, float eta) {

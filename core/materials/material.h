@@ -9,8 +9,11 @@
 //     non-delta reflection part in both views, so both integrators see the same BRDF.
 // See docs/path_tracing.md for how each material maps to each integrator.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <string>
 
+#include "core/materials/bump.h"
 #include "core/textures/texture.h"
 
 namespace lancer {
@@ -25,6 +28,9 @@ struct ShadingContext {
   // Whether wo is on the side of the shape's outward (geometric) normal: a ray entering a
   // transmissive object sees frontFace true. Interfaces with an ior need it.
   bool frontFace = true;
+  // n was perturbed by bump or normal mapping: direct light then takes the shadowing
+  // term that hides the perturbed normal's terminator (bumpShadowing).
+  bool bumped = false;
 };
 
 // One direction drawn from a material's scattering function (path integrator).
@@ -39,21 +45,37 @@ struct BsdfSample {
 
 // The seed's transparency: a constant t, or for curved surfaces (Kay and Greenberg)
 // t = t_min + (t_max - t_min) (1 - (1 - n_z)^m) with n_z = |N . d|, so that a thin
-// shell is more opaque towards its silhouette.
+// shell is more opaque towards its silhouette, or a texture's scalar (clamped to [0,1]).
 struct Transparency {
-  enum class Kind { None, Constant, Curved };
+  enum class Kind { None, Constant, Curved, Textured };
   Kind kind = Kind::None;
   float t = 0, tMin = 0, tMax = 0, m = 1;
+  const Texture* texture = nullptr;
 
-  float at(float nz) const {
+  float at(float nz, const TextureQuery& q) const {
     switch (kind) {
       case Kind::None: return 0;
       case Kind::Constant: return t;
       case Kind::Curved: return tMin + (tMax - tMin) * (1 - std::pow(1 - std::min(1.0f, std::abs(nz)), m));
+      case Kind::Textured: return std::clamp(texture->evaluateScalar(q), 0.0f, 1.0f);
     }
     return 0;
   }
   bool enabled() const { return kind != Kind::None && !(kind == Kind::Constant && t == 0); }
+};
+
+// Opacity for cut-outs (`alpha`): where it is 0 the surface is not there, for camera,
+// secondary and shadow rays alike; between 0 and 1 a surface point is kept with that
+// probability (see cutsOut in core/integrators/visibility.h). A constant or a texture.
+struct Opacity {
+  float value = 1;
+  const Texture* texture = nullptr;
+  std::string textureName;
+
+  bool enabled() const { return texture || value < 1; }
+  float at(const TextureQuery& q) const {
+    return texture ? std::clamp(texture->evaluateAlpha(q), 0.0f, 1.0f) : value;
+  }
 };
 
 class Material {
@@ -90,14 +112,16 @@ class Material {
   Color emission;
   bool twoSided = false;
   Transparency transparency;
+  Opacity alpha;
+  NormalPerturbation normalPerturbation;  // bump or normal_map
   std::string name;
 
  protected:
   // Reads the shared keys; subclasses call it from their constructor.
   void readCommon(const Params& params, BuildContext& context);
   // The physically based materials (diffuse, dielectric, conductor) read only these:
-  // name, emission, two_sided, transparency (they have no kr, kt).
-  void readSurfaceCommon(const Params& params);
+  // name, emission, two_sided, transparency, alpha, bump / normal_map (no kr, kt).
+  void readSurfaceCommon(const Params& params, BuildContext& context);
   // The ideal lobes of the kr and kt keys under path (phong, cook_torrance): a mirror of
   // weight kr, and a refraction through ior of weight kt (no Fresnel; under total
   // internal reflection the kt lobe mirrors, as whitted does). `which` 0 = kr, 1 = kt.

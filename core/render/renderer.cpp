@@ -34,6 +34,9 @@ RenderResult render(const Scene& scene, const RenderOptions& options, RenderCont
   const Camera& camera = *scene.camera;
   const Integrator& integrator = *scene.integrator;
   Film& film = result.film;
+  // With n samples a pixel, each sample's footprint is about 1/sqrt(n) of the pixel: the
+  // pixel filter averages the rest. Not below 1/8, where lookups would alias again.
+  const float differentialScale = std::max(0.125f, 1.0f / std::sqrt(float(spp)));
 
   auto start = std::chrono::steady_clock::now();
   // Embree builds and traces on TBB too: a global_control caps both at `threads`.
@@ -54,7 +57,11 @@ RenderResult render(const Scene& scene, const RenderOptions& options, RenderCont
               Vec2f offset = fs.jitter ? sampleFilter(fs.filter, samples) : Vec2f(0, 0);
               Vec2f lens = samples.next2D();
               Ray ray = camera.generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
-              CameraSample cs = integrator.trace(scene, ray, samples, local);
+              RayDifferential differential;
+              if (scene.effects.rayDifferentials)
+                differential = camera.generateDifferential({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens, ray,
+                                                           differentialScale);
+              CameraSample cs = integrator.trace(scene, ray, differential, samples, local);
               if (!isFinite(cs.radiance)) {
                 ++local.nonFinite;
                 cs.radiance = Color(0.f);

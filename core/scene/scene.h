@@ -30,6 +30,10 @@ struct SceneObject {
   bool visibleToCamera = true;
   bool castsShadows = true;
   uint32_t geomId = 0;
+  // The object's `transform`, inverted, as linear maps: world vectors and normals to
+  // object space (solid textures, box projections). Identity without a transform.
+  Linear3 vectorToObject, normalToObject;
+  bool hasTransform = false;
 };
 
 struct FilmSettings {
@@ -63,6 +67,9 @@ struct Effects {
   bool transparentShadows = false;  // shadow rays must pass transparent surfaces
   bool textures = false, areaLights = false, ambient = false, gouraud = false;
   bool depthOfField = false, emission = false;
+  bool rayDifferentials = false;  // a texture or bump in use needs pixel footprints
+  bool bump = false;              // a material in use perturbs its normal
+  bool alphaCutouts = false;      // a material in use has alpha < 1 somewhere
   std::vector<Effect> list;
 };
 

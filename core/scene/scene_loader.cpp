@@ -158,6 +158,7 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
     Params table = root.object("textures");
     for (const std::string& name : table.keys()) {
       auto texture = context.create<Texture>(TypeCategory::Texture, table.object(name));
+      texture->name = name;
       context.setTexture(name, texture.get());
       scene.textures.push_back(std::move(texture));
     }
@@ -202,6 +203,19 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
   }
   scene.robustTriangles = robust;
   scene.embree = std::make_unique<EmbreeScene>(robust);
+  auto setObjectTransform = [](SceneObject& object, const Transform& toWorld) {
+    if (toWorld.isIdentity() || toWorld.determinant() == 0) return;
+    // World vectors go to object space by the inverse's linear part; normals by the
+    // transpose of the forward linear part (the inverse transpose of the inverse).
+    const std::array<double, 16>& f = toWorld.matrix();
+    const std::array<double, 16>& inv = toWorld.inverse().matrix();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        object.vectorToObject.m[3 * r + c] = float(inv[4 * r + c]);
+        object.normalToObject.m[3 * r + c] = float(f[4 * c + r]);
+      }
+    object.hasTransform = true;
+  };
   auto attach = [&](SceneObject object) {
     uint32_t mask = kSecondaryRayMask | (object.visibleToCamera ? kCameraRayMask : 0u) |
                     (object.castsShadows ? kShadowRayMask : 0u);
@@ -228,6 +242,7 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
       object.visibleToCamera = op.boolean("visible_to_camera", true);
       object.castsShadows = op.boolean("casts_shadows", true);
       object.shape = context.create<Shape>(TypeCategory::Shape, op);
+      if (op.has("transform")) setObjectTransform(object, readTransform(op, "transform"));
       if (object.shading == ShadingMode::Gouraud && !object.shape->triangleMesh())
         context.note(object.name + ": " + object.shape->describe() + " has no vertices; shading gouraud falls back to phong");
       attach(std::move(object));

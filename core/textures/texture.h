@@ -58,6 +58,11 @@ class Texture {
   virtual bool scalarDerivatives(const TextureQuery&, float& /*dFdu*/, float& /*dFdv*/) const { return false; }
   // An upper bound of evaluate() per channel (energy checks of materials).
   virtual Color maxValue() const = 0;
+  // Whether lookups use the query's footprint (filtered images, band-limited noise):
+  // only then does the renderer trace ray differentials for it.
+  virtual bool usesFootprint() const { return false; }
+
+  std::string name;  // its key in the scene's textures table (reports)
 };
 
 struct ColorInput {

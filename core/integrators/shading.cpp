@@ -1,0 +1,172 @@
+#include "core/integrators/shading.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/math/optics.h"
+
+namespace lancer {
+
+namespace {
+
+// Footprint derivatives beyond this are grazing-angle artefacts: clamped.
+constexpr float kMaxUvDerivative = 1e8f;
+
+float clampDerivative(float v) {
+  return std::isfinite(v) ? std::clamp(v, -kMaxUvDerivative, kMaxUvDerivative) : 0.0f;
+}
+
+}  // namespace
+
+void computeFootprint(const SurfaceHit& hit, const RayDifferential& differential, TextureQuery& q) {
+  if (!differential.valid) return;
+  // The neighbouring rays meet the tangent plane n.x = n.p at p + dpdx and p + dpdy.
+  const Vec3f& n = hit.ng;
+  float d = dot(n, hit.p);
+  float denomX = dot(n, differential.xDirection), denomY = dot(n, differential.yDirection);
+  if (denomX == 0 || denomY == 0) return;
+  float tx = (d - dot(n, differential.xOrigin)) / denomX;
+  float ty = (d - dot(n, differential.yOrigin)) / denomY;
+  if (!std::isfinite(tx) || !std::isfinite(ty)) return;
+  q.dpdx = differential.xOrigin + differential.xDirection * tx - hit.p;
+  q.dpdy = differential.yOrigin + differential.yDirection * ty - hit.p;
+  // (du, dv) from dp = dpdu du + dpdv dv by least squares (the normal equations of the
+  // 3x2 system; dp lies in the tangent plane up to rounding).
+  float a00 = dot(hit.dpdu, hit.dpdu), a01 = dot(hit.dpdu, hit.dpdv), a11 = dot(hit.dpdv, hit.dpdv);
+  float det = a00 * a11 - a01 * a01;
+  if (!(det > 0) || !std::isfinite(det)) return;
+  float inv = 1 / det;
+  auto solve = [&](const Vec3f& dp, float& du, float& dv) {
+    float b0 = dot(hit.dpdu, dp), b1 = dot(hit.dpdv, dp);
+    du = clampDerivative((a11 * b0 - a01 * b1) * inv);
+    dv = clampDerivative((a00 * b1 - a01 * b0) * inv);
+  };
+  solve(q.dpdx, q.dudx, q.dvdx);
+  solve(q.dpdy, q.dudy, q.dvdy);
+}
+
+ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& differential,
+                   const RayHit& rh) {
+  ShadedHit s;
+  s.object = &scene.objects[rh.geomId];
+  const SceneObject& object = *s.object;
+  const Material& m = *object.material;
+  SurfaceHit& hit = s.hit;
+  hit = object.shape->surfaceHit(ray, rh);
+
+  Vec3f wo = -normalize(ray.direction);
+  bool frontFace = dot(hit.ng, wo) > 0;
+  Vec3f ng = frontFace ? hit.ng : -hit.ng;
+  bool flat = object.shading == ShadingMode::Flat;
+  Vec3f outward = flat ? hit.ng : hit.ns;
+
+  TextureQuery& q = s.sc.texture;
+  q.p = hit.p;
+  q.objectP = hit.objectP;
+  q.uv = hit.uv;
+  q.n = outward;
+  q.dpdu = hit.dpdu;
+  q.dpdv = hit.dpdv;
+  if (object.hasTransform) {
+    q.toObject = &object.vectorToObject;
+    Vec3f on = object.normalToObject(outward);
+    q.objectN = lengthSquared(on) > 0 ? normalize(on) : outward;
+  } else {
+    q.objectN = outward;
+  }
+  if (scene.effects.rayDifferentials) computeFootprint(hit, differential, q);
+
+  Vec3f ns = outward;
+  bool bumped = m.normalPerturbation.enabled() && scene.effects.bump;
+  if (bumped) ns = m.normalPerturbation.apply(q, outward);
+  ns = faceForward(ns, ng);
+  if (bumped) ns = keepReflectionAbove(ns, ng, wo);
+
+  float sign = dot(outward, ng) < 0 ? -1.0f : 1.0f;
+  if (!flat) {
+    s.dndx = (hit.dndu * q.dudx + hit.dndv * q.dvdx) * sign;
+    s.dndy = (hit.dndu * q.dudy + hit.dndv * q.dvdy) * sign;
+  }
+  s.sc.p = hit.p;
+  s.sc.n = ns;
+  s.sc.ng = ng;
+  s.sc.wo = wo;
+  s.sc.frontFace = frontFace;
+  s.sc.bumped = bumped;
+  return s;
+}
+
+Vec3f keepReflectionAbove(const Vec3f& ns, const Vec3f& ng, const Vec3f& wo) {
+  // The mirror direction must leave at least this far above the surface (a fraction of
+  // wo's own elevation, so that grazing views are not bent more than they need).
+  float cosWo = dot(ng, wo);
+  float threshold = std::min(0.9f * cosWo, 0.01f);
+  auto reflectionElevation = [&](const Vec3f& n) { return dot(ng, n * (2 * dot(wo, n)) - wo); };
+  if (reflectionElevation(ns) >= threshold) return ns;
+  // Bisection on the blend towards ng, whose mirror direction has elevation cosWo.
+  float lo = 0, hi = 1;
+  for (int i = 0; i < 16; ++i) {
+    float mid = 0.5f * (lo + hi);
+    if (reflectionElevation(normalize(ns * (1 - mid) + ng * mid)) >= threshold)
+      hi = mid;
+    else
+      lo = mid;
+  }
+  return normalize(ns * (1 - hi) + ng * hi);
+}
+
+float bumpShadowing(const ShadingContext& sc, const Vec3f& wi) {
+  if (!sc.bumped) return 1;
+  float cosG = dot(sc.ng, wi), cosS = dot(sc.n, wi), cosGS = dot(sc.ng, sc.n);
+  if (cosG <= 0 || cosS <= 0 || cosGS <= 0) return cosG > 0 && cosS > 0 ? 1.0f : 0.0f;
+  float g = std::min(1.0f, cosG / (cosS * cosGS));
+  return -g * g * g + g * g + g;
+}
+
+RayDifferential reflectDifferential(const ShadedHit& s, const RayDifferential& in, const Vec3f& wi) {
+  RayDifferential out;
+  const TextureQuery& q = s.sc.texture;
+  if (!in.valid || !q.hasFootprint()) return out;
+  const Vec3f& n = s.sc.n;
+  const Vec3f& wo = s.sc.wo;
+  // wi = 2 (wo.n) n - wo, differentiated along the footprint.
+  auto direction = [&](const Vec3f& neighbourDir, const Vec3f& dndx) {
+    Vec3f dwo = -neighbourDir - wo;
+    float dcos = dot(dwo, n) + dot(wo, dndx);
+    return normalize(wi - dwo + (dndx * dot(wo, n) + n * dcos) * 2.0f);
+  };
+  out.xOrigin = s.hit.p + q.dpdx;
+  out.yOrigin = s.hit.p + q.dpdy;
+  out.xDirection = direction(in.xDirection, s.dndx);
+  out.yDirection = direction(in.yDirection, s.dndy);
+  out.valid = isFinite(out.xDirection) && isFinite(out.yDirection);
+  return out;
+}
+
+RayDifferential refractDifferential(const ShadedHit& s, const RayDifferential& in, const Vec3f& wi,
+                                    float eta) {
+  RayDifferential out;
+  const TextureQuery& q = s.sc.texture;
+  if (!in.valid || !q.hasFootprint()) return out;
+  const Vec3f& n = s.sc.n;
+  const Vec3f& wo = s.sc.wo;
+  // wi = -eta wo + mu n with mu = eta cos_i - cos_t, cos_i = wo.n, cos_t = |wi.n|, and
+  // cos_t^2 = 1 - eta^2 (1 - cos_i^2), so d mu = (eta - eta^2 cos_i / cos_t) d cos_i.
+  float cosI = dot(wo, n), cosT = std::abs(dot(wi, n));
+  if (!(cosT > 0)) return out;
+  float mu = eta * cosI - cosT;
+  auto direction = [&](const Vec3f& neighbourDir, const Vec3f& dndx) {
+    Vec3f dwo = -neighbourDir - wo;
+    float dcos = dot(dwo, n) + dot(wo, dndx);
+    float dmu = (eta - eta * eta * cosI / cosT) * dcos;
+    return normalize(wi - dwo * eta + dndx * mu + n * dmu);
+  };
+  out.xOrigin = s.hit.p + q.dpdx;
+  out.yOrigin = s.hit.p + q.dpdy;
+  out.xDirection = direction(in.xDirection, s.dndx);
+  out.yDirection = direction(in.yDirection, s.dndy);
+  out.valid = isFinite(out.xDirection) && isFinite(out.yDirection);
+  return out;
+}
+
+}  // namespace lancer

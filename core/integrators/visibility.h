@@ -1,0 +1,23 @@
+// Alpha cut-outs: where a material's `alpha` is 0 its surface is not there. Camera,
+// secondary and shadow rays all find surfaces through these functions, so a leaf's
+// shadow has the leaf's holes. Between 0 and 1 a point is kept with probability alpha,
+// decided by a hash of the point on the surface (not of the ray): every ray agrees on
+// which points exist, and a pixel's samples average them to the coverage alpha.
+#pragma once
+#include "core/scene/scene.h"
+
+namespace lancer {
+
+// A texture query at a hit without footprint or perturbation (point lookups for alpha
+// and for transparency along shadow rays).
+TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit);
+
+// Whether the surface point `hit` of `object` is cut out.
+bool cutsOut(const SceneObject& object, const SurfaceHit& hit);
+
+// The closest hit along ray that is not cut out. When cut-outs are skipped, ray is moved
+// to start past the last one (same direction and end), so that surfaceHit(ray, rh)
+// holds for the returned hit.
+bool intersectSurface(const Scene& scene, Ray& ray, RayHit& rh);
+
+}  // namespace lancer
