@@ -43,7 +43,10 @@ Vec3d transformError(const Transform& toWorld, const Vec3d& p) {
 class BoxShape final : public TriangleMesh, public Solid {
  public:
   BoxShape(MeshData mesh, const Vec3d& lo, const Vec3d& hi, const Transform& toWorld)
-      : TriangleMesh(std::move(mesh), toWorld, "box"), lo_(lo), hi_(hi), toWorld_(toWorld),
+      : TriangleMesh(std::move(mesh), toWorld, "box"),
+        lo_(lo),
+        hi_(hi),
+        toWorld_(toWorld),
         toObject_(toWorld.inverse()) {
     for (int f = 0; f < 6; ++f) {
       Vec3d n(0.0);
@@ -98,6 +101,14 @@ class BoxShape final : public TriangleMesh, public Solid {
     s.ng = s.ns = Vec3f(normals_[face]);
     Vec2f uv = faceUv(face, p);
     s.uv = uv;
+    // The face's (u, v) run along two box axes over the box's extent (faceUv); the normal
+    // is constant on a face, so dndu = dndv = 0.
+    int au = faceUAxis(face), av = 3 - face / 2 - au;
+    Vec3d du(0.0), dv(0.0);
+    du[au] = hi_[au] - lo_[au];
+    dv[av] = hi_[av] - lo_[av];
+    s.dpdu = Vec3f(toWorld_.vector(du));
+    s.dpdv = Vec3f(toWorld_.vector(dv));
     s.objectP = Vec3f(p);
     s.primId = c.primId;
     // Barycentrics on the face's two triangles (corner, +U, +U+V) and (corner, +U+V, +V).
@@ -113,16 +124,28 @@ class BoxShape final : public TriangleMesh, public Solid {
     return p;
   }
 
+  // The axis along which faceUv's u runs on `face` (v runs along the remaining one).
+  static int faceUAxis(int face) {
+    static const int axis[6] = {1, 2, 2, 0, 0, 1};
+    return axis[face];
+  }
+
   // (u, v) of makeBox's quads: along each face's edge_u and edge_v, in [0, 1].
   Vec2f faceUv(int face, const Vec3d& p) const {
     Vec3d r = (p - lo_) / (hi_ - lo_);
     switch (face) {
-      case 0: return {float(r.y), float(r.z)};
-      case 1: return {float(r.z), float(r.y)};
-      case 2: return {float(r.z), float(r.x)};
-      case 3: return {float(r.x), float(r.z)};
-      case 4: return {float(r.x), float(r.y)};
-      default: return {float(r.y), float(r.x)};
+      case 0:
+        return {float(r.y), float(r.z)};
+      case 1:
+        return {float(r.z), float(r.y)};
+      case 2:
+        return {float(r.z), float(r.x)};
+      case 3:
+        return {float(r.x), float(r.z)};
+      case 4:
+        return {float(r.x), float(r.y)};
+      default:
+        return {float(r.y), float(r.x)};
     }
   }
 
@@ -164,7 +187,11 @@ class MeshShape final : public TriangleMesh, public Solid {
                  std::vector<Crossing>& out) const override {
     if (!hitsBounds(origin, direction, tMin, tMax)) return;
     Shear s(direction);
-    struct Hit { double t; int sign; uint32_t prim; };
+    struct Hit {
+      double t;
+      int sign;
+      uint32_t prim;
+    };
     thread_local std::vector<Hit> hits;
     hits.clear();
     for (uint32_t prim : triangles_) {
@@ -294,8 +321,10 @@ class MeshShape final : public TriangleMesh, public Solid {
       const Vec3f& p = position(triangle(uint32_t(k / 3))[k % 3]);
       auto& bucket = buckets[key(p)];
       auto it = std::find_if(bucket.begin(), bucket.end(), [&](const auto& e) { return e.first == p; });
-      if (it == bucket.end()) bucket.push_back({p, id[k] = next++});
-      else id[k] = it->second;
+      if (it == bucket.end())
+        bucket.push_back({p, id[k] = next++});
+      else
+        id[k] = it->second;
     }
     std::unordered_map<uint64_t, int> edges;
     lo_ = Vec3d(kInf);
@@ -304,7 +333,8 @@ class MeshShape final : public TriangleMesh, public Solid {
       uint32_t a = id[3 * t], b = id[3 * t + 1], c = id[3 * t + 2];
       if (a == b || b == c || c == a) continue;
       triangles_.push_back(t);
-      for (auto [x, y] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) ++edges[(uint64_t(x) << 32) | y];
+      for (auto [x, y] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}})
+        ++edges[(uint64_t(x) << 32) | y];
       for (int k = 0; k < 3; ++k) {
         lo_ = min(lo_, Vec3d(position(triangle(t)[k])));
         hi_ = max(hi_, Vec3d(position(triangle(t)[k])));
@@ -325,7 +355,8 @@ class MeshShape final : public TriangleMesh, public Solid {
 
 }  // namespace
 
-std::unique_ptr<Shape> makeBoxShape(MeshData mesh, const Vec3d& lo, const Vec3d& hi, const Transform& toWorld) {
+std::unique_ptr<Shape> makeBoxShape(MeshData mesh, const Vec3d& lo, const Vec3d& hi,
+                                    const Transform& toWorld) {
   return std::make_unique<BoxShape>(std::move(mesh), lo, hi, toWorld);
 }
 

@@ -65,7 +65,8 @@ class Sphere final : public Shape, public UserGeometry, public Solid {
                  std::vector<Crossing>& out) const override {
     Vec3d o = origin - center_;
     double t[2];
-    if (!solveQuadratic(dot(direction, direction), 2 * dot(o, direction), dot(o, o) - radius_ * radius_, t[0], t[1]))
+    if (!solveQuadratic(dot(direction, direction), 2 * dot(o, direction), dot(o, o) - radius_ * radius_, t[0],
+                        t[1]))
       return;
     for (int k = 0; k < 2; ++k) {
       if (t[k] <= tMin || t[k] >= tMax) continue;
@@ -98,8 +99,35 @@ class Sphere final : public Shape, public UserGeometry, public Solid {
     Vec3d local = toObject_.point(onSphere) - objectCenter_;
     s.objectP = Vec3f(toObject_.point(onSphere));
     s.uv = sphericalUv(local);
+    tangents(local, s);
     s.primId = 0;
     return s;
+  }
+
+  // dp/du and dp/dv of sphericalUv's parameterisation, in object space then through the
+  // transform (a similarity). With theta = pi v from -y and phi = 2 pi u,
+  //   p = c + r (sin theta cos phi, -cos theta, -sin theta sin phi),
+  //   dp/du = 2 pi r sin theta (-sin phi, 0, -cos phi),
+  //   dp/dv = pi r (cos theta cos phi, sin theta, -cos theta sin phi).
+  // The unit normal is (p - c) / r, so dn/du = dp/du / r and dn/dv = dp/dv / r (world
+  // radius and world tangents: the similarity scales both alike). Within 1e-6 rad of a
+  // pole dp/du vanishes (and u is undefined): it is replaced by the tangent it tends to,
+  // of dp/dv's length, so that the frame stays non-degenerate.
+  void tangents(const Vec3d& local, SurfaceHit& s) const {
+    double r = length(local);
+    if (!(r > 0)) return;
+    double rho = std::hypot(local.x, local.z);
+    double sinTheta = rho / r, cosTheta = -local.y / r;
+    double phi = std::atan2(-local.z, local.x);
+    double cosPhi = std::cos(phi), sinPhi = std::sin(phi);
+    Vec3d dpdv = Vec3d(cosTheta * cosPhi, sinTheta, -cosTheta * sinPhi) * (M_PI * r);
+    Vec3d dpdu = Vec3d(-sinPhi, 0, -cosPhi) * (2 * M_PI * r * sinTheta);
+    if (sinTheta < 1e-6) dpdu = Vec3d(-sinPhi, 0, -cosPhi) * (M_PI * r);
+    Vec3d wu = toWorld_.vector(dpdu), wv = toWorld_.vector(dpdv);
+    s.dpdu = Vec3f(wu);
+    s.dpdv = Vec3f(wv);
+    s.dndu = Vec3f(wu / radius_);
+    s.dndv = Vec3f(wv / radius_);
   }
 
   float area() const override { return float(4 * M_PI * radius_ * radius_); }
@@ -135,9 +163,12 @@ class Sphere final : public Shape, public UserGeometry, public Solid {
     double t0, t1;
     if (!solveQuadratic(a, b, c, t0, t1)) return false;
     double lo = ray.tMin, hi = tMax;
-    if (t0 > lo && t0 < hi) t = t0;
-    else if (t1 > lo && t1 < hi) t = t1;
-    else return false;
+    if (t0 > lo && t0 < hi)
+      t = t0;
+    else if (t1 > lo && t1 < hi)
+      t = t1;
+    else
+      return false;
     // Embree keeps t as a float: a root that rounds to tMin or below is not in range.
     return float(t) > ray.tMin && float(t) < tMax;
   }
@@ -152,7 +183,8 @@ std::unique_ptr<Shape> makeSphere(const Params& params, BuildContext&) {
   double radius = params.positive("radius", 1.0);
   Transform toWorld = readTransform(params, "transform");
   if (!toWorld.isSimilarity())
-    params.fail("transform", "a sphere takes only rotations, uniform scales and translations (use a quadric ellipsoid)");
+    params.fail("transform",
+                "a sphere takes only rotations, uniform scales and translations (use a quadric ellipsoid)");
   return std::make_unique<Sphere>(center, radius, toWorld);
 }
 

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "core/error.h"
+#include "core/geometry/surface_derivatives.h"
 #include "core/math/float_error.h"
 
 namespace lancer {
@@ -62,7 +63,9 @@ Vec3f TriangleMesh::faceNormal(uint32_t primId) const {
   return len > 0 ? n / len : Vec3f(0.f);
 }
 
-Vec3f TriangleMesh::vertexError(uint32_t i) const { return abs(positions_[i]) * gamma(1); }
+Vec3f TriangleMesh::vertexError(uint32_t i) const {
+  return abs(positions_[i]) * gamma(1);
+}
 
 uint32_t TriangleMesh::attach(EmbreeScene& scene, uint32_t mask) {
   return scene.addTriangles(positions_, indices_, mask);
@@ -86,12 +89,64 @@ SurfaceHit TriangleMesh::surfaceHit(const Ray&, const RayHit& hit) const {
   } else {
     s.uv = {b1, b2};
   }
-  s.objectP = objectPositions_.empty()
-                  ? s.p
-                  : objectPositions_[tri[0]] * b0 + objectPositions_[tri[1]] * b1 + objectPositions_[tri[2]] * b2;
+  derivatives(hit.primId, ns, len > 0 && dot(ns, s.ng) < 0, s);
+  s.objectP = objectPositions_.empty() ? s.p
+                                       : objectPositions_[tri[0]] * b0 + objectPositions_[tri[1]] * b1 +
+                                             objectPositions_[tri[2]] * b2;
   s.primId = hit.primId;
   s.barycentric = {b1, b2};
   return s;
+}
+
+// The tangents of the triangle's (u, v) and the derivatives of the unit shading normal.
+// With e1 = p1 - p0, e2 = p2 - p0 and the (u, v) differences d1 = uv1 - uv0, d2 = uv2 - uv0,
+// [e1 e2] = [dpdu dpdv] [d1 d2], solved by the 2x2 inverse; without uvs (u, v) are the
+// barycentrics (b1, b2), so dpdu = e1, dpdv = e2. A uv triangle of (nearly) zero area, whose
+// |det| is at most 1e-6 |d1| |d2| (its uv angle under 1e-6 rad), gets an orthonormal
+// frame of ng scaled by sqrt(2 area) instead. The shading normal is N / |N| with
+// N = n0 b0 + n1 b1 + n2 b2 (times -1 when it was turned to ng's side), so along a tangent
+// whose barycentric rates are (r1, r2), dN = (n1 - n0) r1 + (n2 - n0) r2 and
+// dns = (dN - ns (ns . dN)) / |N|; the rates of dpdu and dpdv come from the same 2x2
+// system (the Gram matrix of e1, e2). Flat triangles (equal vertex normals) get zero.
+// All in double, rounded to float once at the end.
+void TriangleMesh::derivatives(uint32_t primId, const Vec3f& interpolatedNormal, bool flipped,
+                               SurfaceHit& s) const {
+  const uint32_t* tri = triangle(primId);
+  Vec3d p0(positions_[tri[0]]), e1 = Vec3d(positions_[tri[1]]) - p0, e2 = Vec3d(positions_[tri[2]]) - p0;
+  Vec3d dpdu = e1, dpdv = e2;
+  double areaTwice = length(cross(e1, e2));
+  if (!(areaTwice > 0)) return;  // a degenerate triangle: no tangent plane
+  if (!uvs_.empty()) {
+    double u0 = uvs_[tri[0]].x, v0 = uvs_[tri[0]].y;
+    double du1 = uvs_[tri[1]].x - u0, dv1 = uvs_[tri[1]].y - v0;
+    double du2 = uvs_[tri[2]].x - u0, dv2 = uvs_[tri[2]].y - v0;
+    double det = du1 * dv2 - dv1 * du2;
+    double size = std::hypot(du1, dv1) * std::hypot(du2, dv2);
+    if (std::abs(det) > 1e-6 * size && std::isfinite(det)) {
+      dpdu = (e1 * dv2 - e2 * dv1) / det;
+      dpdv = (e2 * du1 - e1 * du2) / det;
+    } else {
+      tangentFrame(Vec3d(s.ng), std::sqrt(areaTwice), dpdu, dpdv);
+    }
+  }
+  s.dpdu = Vec3f(dpdu);
+  s.dpdv = Vec3f(dpdv);
+
+  Vec3d n0(normals_[tri[0]]), dn1 = Vec3d(normals_[tri[1]]) - n0, dn2 = Vec3d(normals_[tri[2]]) - n0;
+  if (isBlack(dn1) && isBlack(dn2)) return;  // flat: dndu = dndv = 0
+  Vec3d m(interpolatedNormal);
+  if (!(length(m) > 0)) return;  // ns fell back to ng, which is constant
+  // Barycentric rates (r1, r2) of a tangent t: [e1 e2] r = t, by the normal equations.
+  double g11 = dot(e1, e1), g12 = dot(e1, e2), g22 = dot(e2, e2), gdet = g11 * g22 - g12 * g12;
+  if (!(gdet > 0)) return;
+  auto dns = [&](const Vec3d& t) {
+    double a = dot(e1, t), b = dot(e2, t);
+    double r1 = (g22 * a - g12 * b) / gdet, r2 = (g11 * b - g12 * a) / gdet;
+    Vec3d d = unitVectorDerivative(m, dn1 * r1 + dn2 * r2);
+    return flipped ? -d : d;
+  };
+  s.dndu = Vec3f(dns(dpdu));
+  s.dndv = Vec3f(dns(dpdv));
 }
 
 SurfaceSample TriangleMesh::sampleArea(Vec2f u, float uPick) const {

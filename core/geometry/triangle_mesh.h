@@ -31,6 +31,11 @@ class TriangleMesh : public Shape {
   Vec3f vertexError(uint32_t i) const;
 
  private:
+  // Fills s.dpdu, s.dpdv, s.dndu, s.dndv for triangle primId (see triangle_mesh.cpp);
+  // interpolatedNormal is the unnormalised interpolated vertex normal, flipped whether ns
+  // was turned to ng's side.
+  void derivatives(uint32_t primId, const Vec3f& interpolatedNormal, bool flipped, SurfaceHit& s) const;
+
   std::vector<Vec3f> positions_, normals_, objectPositions_;
   std::vector<Vec2f> uvs_;
   std::vector<uint32_t> indices_;

@@ -58,6 +58,18 @@ class Algebraic final : public SurfaceShape {
       if (t.j > 0) dy_.push_back({t.a * t.j, t.i, t.j - 1, t.k});
       if (t.k > 0) dz_.push_back({t.a * t.k, t.i, t.j, t.k - 1});
     }
+    // The Hessian's entries, by differentiating the gradient's terms once more.
+    for (const Term& t : dx_) {
+      if (t.i > 0) dxx_.push_back({t.a * t.i, t.i - 1, t.j, t.k});
+      if (t.j > 0) dxy_.push_back({t.a * t.j, t.i, t.j - 1, t.k});
+      if (t.k > 0) dxz_.push_back({t.a * t.k, t.i, t.j, t.k - 1});
+    }
+    for (const Term& t : dy_) {
+      if (t.j > 0) dyy_.push_back({t.a * t.j, t.i, t.j - 1, t.k});
+      if (t.k > 0) dyz_.push_back({t.a * t.k, t.i, t.j, t.k - 1});
+    }
+    for (const Term& t : dz_)
+      if (t.k > 0) dzz_.push_back({t.a * t.k, t.i, t.j, t.k - 1});
   }
 
   void objectRoots(const Vec3d& o, const Vec3d& d, double s0, double s1, RootSink& sink) const override {
@@ -98,13 +110,17 @@ class Algebraic final : public SurfaceShape {
     return q;
   }
 
-  Vec2f uvAt(const Vec3d& p) const override {
-    Vec3d c = 0.5 * (boxLo() + boxHi());
-    double u = std::atan2(p.y - c.y, p.x - c.x) / (2 * M_PI);
-    if (u < 0) u += 1;
-    if (u >= 1) u = 0;
-    double v = (p.z - boxLo().z) / (boxHi().z - boxLo().z);
-    return {float(u), float(std::clamp(v, 0.0, 1.0))};
+  Vec2f uvAt(const Vec3d& p) const override { return axialUv(p); }
+  bool uvGradients(const Vec3d& p, Vec3d& gu, Vec3d& gv) const override {
+    return axialUvGradients(p, gu, gv);
+  }
+
+  // The Hessian of F times t, term by term from the second-derivative lists.
+  Vec3d hessianTimes(const Vec3d& p, const Vec3d& t) const override {
+    double dummy;
+    double xx = sum(dxx_, p, dummy), yy = sum(dyy_, p, dummy), zz = sum(dzz_, p, dummy);
+    double xy = sum(dxy_, p, dummy), xz = sum(dxz_, p, dummy), yz = sum(dyz_, p, dummy);
+    return {xx * t.x + xy * t.y + xz * t.z, xy * t.x + yy * t.y + yz * t.z, xz * t.x + yz * t.y + zz * t.z};
   }
 
   int maxRootsPerLine() const override { return degree_; }
@@ -133,7 +149,7 @@ class Algebraic final : public SurfaceShape {
     return s;
   }
 
-  std::vector<Term> terms_, dx_, dy_, dz_;
+  std::vector<Term> terms_, dx_, dy_, dz_, dxx_, dxy_, dxz_, dyy_, dyz_, dzz_;
   int degree_;
 };
 

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "core/geometry/solid.h"
+#include "core/geometry/surface_derivatives.h"
 #include "core/math/float_error.h"
 #include "core/math/transform.h"
 
@@ -64,6 +65,18 @@ class SurfaceShape : public Shape, public UserGeometry, public Solid {
   // left between the result and the true surface (object units).
   virtual Vec3d onSurface(const Vec3d& p, double& error) const = 0;
   virtual Vec2f uvAt(const Vec3d& p) const = 0;
+  // The gradients of uvAt's u and v at p (object space, from their definitions), for the
+  // tangents dpdu, dpdv; false (the default): no derivatives, they stay zero.
+  virtual bool uvGradients(const Vec3d& /*p*/, Vec3d& /*gu*/, Vec3d& /*gv*/) const { return false; }
+  // The Hessian of F at p times t, for dndu, dndv. The default takes central differences of
+  // gradient() (exact gradients: a step of 1e-5 box diagonals leaves ~1e-10 relative).
+  virtual Vec3d hessianTimes(const Vec3d& p, const Vec3d& t) const {
+    double len = length(t);
+    if (!(len > 0)) return Vec3d(0.0);
+    double h = 1e-5 * length(hi_ - lo_);
+    Vec3d step = t * (h / len);
+    return (gradient(p + step) - gradient(p - step)) * (len / (2 * h));
+  }
   // The most roots a line can have (the degree of a polynomial); bounds Crofton sampling.
   virtual int maxRootsPerLine() const = 0;
 
@@ -78,7 +91,7 @@ class SurfaceShape : public Shape, public UserGeometry, public Solid {
     Vec3d u = D / L;
     double s0 = tMin * L, s1 = tMax * L;
     bool boxStart = false, boxEnd = false;  // which limits are box faces
-    for (int i = 0; i < 3; ++i) {  // slab test; a ray parallel to a slab keeps its side
+    for (int i = 0; i < 3; ++i) {           // slab test; a ray parallel to a slab keeps its side
       if (u[i] == 0) {
         if (O[i] < lo_[i] || O[i] > hi_[i]) return;
         continue;
@@ -127,7 +140,7 @@ class SurfaceShape : public Shape, public UserGeometry, public Solid {
 
   SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const override {
     double t = double(hit.t) + double(hit.u);
-    return hitAt(toObject_.point(Vec3d(ray.origin) + Vec3d(ray.direction) * t));
+    return hitAt(toObject_.point(Vec3d(ray.origin) + Vec3d(ray.direction) * t), true);
   }
 
   const Solid* solid() const override { return closed_ ? this : nullptr; }
@@ -231,7 +244,7 @@ class SurfaceShape : public Shape, public UserGeometry, public Solid {
   }
 
   SurfaceHit crossingHit(const Vec3d& origin, const Vec3d& direction, const Crossing& c) const override {
-    return hitAt(toObject_.point(origin + direction * c.t));
+    return hitAt(toObject_.point(origin + direction * c.t), true);
   }
 
   // ---- helpers ----
@@ -244,7 +257,8 @@ class SurfaceShape : public Shape, public UserGeometry, public Solid {
     return n / len;
   }
 
-  SurfaceHit hitAt(const Vec3d& objectPoint) const {
+  // withDerivatives: also dpdu, dpdv, dndu, dndv (shading hits; area samples skip them).
+  SurfaceHit hitAt(const Vec3d& objectPoint, bool withDerivatives = false) const {
     double err = 0;
     Vec3d q = onSurface(objectPoint, err);
     Vec3d pw = toWorld_.point(q);
@@ -260,7 +274,32 @@ class SurfaceShape : public Shape, public UserGeometry, public Solid {
     s.uv = uvAt(q);
     s.objectP = Vec3f(q);
     s.primId = 0;
+    if (withDerivatives) derivatives(q, s);
     return s;
+  }
+
+  // dpdu, dpdv from the gradients of u, v and of F (surface_derivatives.h), carried to world
+  // space as vectors; where (u, v) is singular (on the azimuth's axis, or where the surface
+  // is horizontal and v is a height) an orthonormal frame of ng scaled by the world box's
+  // diagonal. dndu, dndv: the world normal is m / |m| with m = N grad F (N the inverse
+  // transpose), so along an object tangent t, dm = N H t (H the Hessian of F). At a
+  // singular point of F (grad F = 0) the normal is fixed: zero.
+  void derivatives(const Vec3d& q, SurfaceHit& s) const {
+    Vec3d gu, gv, du, dv;
+    if (!uvGradients(q, gu, gv)) return;
+    Vec3d g = gradient(q), m = toWorld_.normal(g);
+    bool regular = length(m) > 0 && isFinite(m);
+    if (!regular || !tangentsFromUvGradients(g, gu, gv, du, dv)) {
+      Vec3d wu, wv;
+      tangentFrame(worldNormal(q), length(worldHi_ - worldLo_), wu, wv);
+      du = toObject_.vector(wu);
+      dv = toObject_.vector(wv);
+    }
+    s.dpdu = Vec3f(toWorld_.vector(du));
+    s.dpdv = Vec3f(toWorld_.vector(dv));
+    if (!regular) return;
+    s.dndu = Vec3f(unitVectorDerivative(m, toWorld_.normal(hessianTimes(q, du))));
+    s.dndv = Vec3f(unitVectorDerivative(m, toWorld_.normal(hessianTimes(q, dv))));
   }
 
   const Transform& toWorld() const { return toWorld_; }
@@ -269,6 +308,22 @@ class SurfaceShape : public Shape, public UserGeometry, public Solid {
   const Vec3d& boxHi() const { return hi_; }
 
  protected:
+  // The (u, v) of "algebraic" and "implicit": u the angle about the box centre's z axis,
+  // atan2(y - cy, x - cx) / 2 pi in [0, 1); v = (z - min.z) / (max.z - min.z).
+  Vec2f axialUv(const Vec3d& p) const {
+    Vec3d c = 0.5 * (lo_ + hi_);
+    double u = std::atan2(p.y - c.y, p.x - c.x) / (2 * M_PI);
+    if (u < 0) u += 1;
+    if (u >= 1) u = 0;
+    return {float(u), float(std::clamp((p.z - lo_.z) / (hi_.z - lo_.z), 0.0, 1.0))};
+  }
+  bool axialUvGradients(const Vec3d& p, Vec3d& gu, Vec3d& gv) const {
+    Vec3d c = 0.5 * (lo_ + hi_);
+    gu = azimuthGradient(p.x - c.x, p.y - c.y);
+    gv = Vec3d(0, 0, 1 / (hi_.z - lo_.z));
+    return true;
+  }
+
   static double nextUniform(uint64_t& state) {  // splitmix64
     uint64_t z = (state += 0x9e3779b97f4a7c15ull);
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;

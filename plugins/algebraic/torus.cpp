@@ -98,6 +98,24 @@ class Torus final : public SurfaceShape {
     return {float(wrapTurn(std::atan2(p.y, p.x))), float(wrapTurn(std::atan2(p.z, rho - R_)))};
   }
 
+  // u = atan2(y, x) / 2 pi and v = atan2(z, rho - R) / 2 pi (rho = |(x, y)|), differentiated:
+  // grad u = (-y, x, 0) / (2 pi rho^2); with w = rho - R,
+  // grad v = (-z x / rho, -z y / rho, w) / (2 pi (w^2 + z^2)). On the z axis u is undefined
+  // (gu = 0; the frame fallback of SurfaceShape, never on the torus itself).
+  bool uvGradients(const Vec3d& p, Vec3d& gu, Vec3d& gv) const override {
+    double rho = std::hypot(p.x, p.y), w = rho - R_, k = 2 * M_PI * (w * w + p.z * p.z);
+    gu = azimuthGradient(p.x, p.y);
+    gv = rho > 0 && k > 0 ? Vec3d(-p.z * p.x / rho, -p.z * p.y / rho, w) / k : Vec3d(0.0);
+    return true;
+  }
+
+  // F = s^2 - 4 R^2 (x^2 + y^2), s = |p|^2 + R^2 - r^2: the Hessian is
+  // 4 s I + 8 p p^T - 8 R^2 diag(1, 1, 0).
+  Vec3d hessianTimes(const Vec3d& p, const Vec3d& t) const override {
+    double s = dot(p, p) + R_ * R_ - r_ * r_, k = 8 * R_ * R_;
+    return t * (4 * s) + p * (8 * dot(p, t)) - Vec3d(k * t.x, k * t.y, 0);
+  }
+
   int maxRootsPerLine() const override { return 4; }
 
   float area() const override { return area_; }

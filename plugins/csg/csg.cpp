@@ -41,6 +41,7 @@
 
 #include "core/error.h"
 #include "core/geometry/solid.h"
+#include "core/geometry/surface_derivatives.h"
 #include "core/math/float_error.h"
 #include "core/plugin/registry.h"
 #include "core/scene/build_context.h"
@@ -150,8 +151,8 @@ class Csg final : public Shape, public UserGeometry, public Solid {
   uint32_t userPrimitiveCount() const override { return 1; }
   std::string describe() const override {
     static const char* names[] = {"union", "intersection", "difference"};
-    return std::string("csg ") + names[int(nodes_[0].op)] + " (" + std::to_string(leaves_.size()) + " leaves, " +
-           std::to_string(nodes_.size()) + " operations)";
+    return std::string("csg ") + names[int(nodes_[0].op)] + " (" + std::to_string(leaves_.size()) +
+           " leaves, " + std::to_string(nodes_.size()) + " operations)";
   }
 
   // --- Solid ---------------------------------------------------------------------------
@@ -184,7 +185,10 @@ class Csg final : public Shape, public UserGeometry, public Solid {
     classify(0, origin, direction, tMin, s.c);
     const Event* best = nullptr;
     for (const Event& e : s.c.events) {
-      if (e.c.t == c.t && e.entering == c.entering) { best = &e; break; }
+      if (e.c.t == c.t && e.entering == c.entering) {
+        best = &e;
+        break;
+      }
       if (!best || std::abs(e.c.t - c.t) < std::abs(best->c.t - c.t)) best = &e;
     }
     if (best) return hitOf(origin, direction, *best);
@@ -248,7 +252,9 @@ class Csg final : public Shape, public UserGeometry, public Solid {
     return {max(l.lo, r.lo), min(l.hi, r.hi)};
   }
 
-  static double scaleOf(const Vec3d& o, const Vec3d& d) { return maxComponent(abs(o)) / maxComponent(abs(d)); }
+  static double scaleOf(const Vec3d& o, const Vec3d& d) {
+    return maxComponent(abs(o)) / maxComponent(abs(d));
+  }
 
   // The Roth diagram of the subtree `ref` along o + t d, t > tMin.
   void classify(int32_t ref, const Vec3d& o, const Vec3d& d, double tMin, Classification& out) const {
@@ -345,11 +351,31 @@ class Csg final : public Shape, public UserGeometry, public Solid {
       s.pError = err + abs(p) * gamma(2);
       s.ng = Vec3f(normalize(leaf.toWorld.normal(Vec3d(s.ng))));
       Vec3d ns = leaf.toWorld.normal(Vec3d(s.ns));
-      s.ns = length(ns) > 0 ? faceForward(Vec3f(normalize(ns)), s.ng) : s.ng;
+      // Tangents are vectors: they map by M. The unit shading normal is m / |m| with
+      // m = N ns_leaf (N the inverse transpose), so dns = (N dns_leaf - ns (ns . N dns_leaf)) / |m|,
+      // negated where it is turned to ng's side (faceForward).
+      s.dpdu = Vec3f(leaf.toWorld.vector(Vec3d(s.dpdu)));
+      s.dpdv = Vec3f(leaf.toWorld.vector(Vec3d(s.dpdv)));
+      if (length(ns) > 0) {
+        Vec3d dndu = unitVectorDerivative(ns, leaf.toWorld.normal(Vec3d(s.dndu)));
+        Vec3d dndv = unitVectorDerivative(ns, leaf.toWorld.normal(Vec3d(s.dndv)));
+        Vec3f unit(normalize(ns));
+        bool turned = dot(unit, s.ng) < 0;
+        s.ns = turned ? -unit : unit;
+        s.dndu = Vec3f(turned ? -dndu : dndu);
+        s.dndv = Vec3f(turned ? -dndv : dndv);
+      } else {
+        s.ns = s.ng;
+        s.dndu = s.dndv = Vec3f(0.f);
+      }
     }
+    // The inside of a difference's right operand: both normals reversed, so are their
+    // derivatives; the tangents stay (the parameterisation is the leaf's).
     if (e.flipped) {
       s.ng = -s.ng;
       s.ns = -s.ns;
+      s.dndu = -s.dndu;
+      s.dndv = -s.dndv;
     }
     return s;
   }
@@ -374,10 +400,14 @@ std::unique_ptr<Shape> operand(const Params& params, const std::string& key, Bui
 std::unique_ptr<Shape> makeCsg(const Params& params, BuildContext& context) {
   std::string opName = params.string("op");
   Op op;
-  if (opName == "union") op = Op::Union;
-  else if (opName == "intersection") op = Op::Intersection;
-  else if (opName == "difference") op = Op::Difference;
-  else params.fail("op", "expected one of 'union', 'intersection', 'difference', got '" + opName + "'");
+  if (opName == "union")
+    op = Op::Union;
+  else if (opName == "intersection")
+    op = Op::Intersection;
+  else if (opName == "difference")
+    op = Op::Difference;
+  else
+    params.fail("op", "expected one of 'union', 'intersection', 'difference', got '" + opName + "'");
   std::unique_ptr<Shape> left = operand(params, "left", context);
   std::unique_ptr<Shape> right = operand(params, "right", context);
   Transform toWorld = readTransform(params, "transform");

@@ -83,8 +83,12 @@ struct Blob {
 };
 
 // Wyvill's C as a polynomial in q = r^2 / R^2, and its derivative in q.
-inline double wyvill(double q) { return q >= 1 ? 0 : 1 + q * (-22.0 / 9 + q * (17.0 / 9 - q * 4.0 / 9)); }
-inline double wyvillDq(double q) { return q >= 1 ? 0 : -22.0 / 9 + q * (34.0 / 9 - q * 4.0 / 3); }
+inline double wyvill(double q) {
+  return q >= 1 ? 0 : 1 + q * (-22.0 / 9 + q * (17.0 / 9 - q * 4.0 / 9));
+}
+inline double wyvillDq(double q) {
+  return q >= 1 ? 0 : -22.0 / 9 + q * (34.0 / 9 - q * 4.0 / 3);
+}
 
 // max over r in [0, 1] of |dC/dr| = |2 r C'(r^2)|: where d^2C/dr^2 = 0, at
 // r^2 = (204 - sqrt(204^2 - 4 120 44)) / 240 (about 0.2535), giving 1.5834.
@@ -125,8 +129,12 @@ class Implicit final : public SurfaceShape {
  public:
   Implicit(std::unique_ptr<Field> field, const Vec3d& lo, const Vec3d& hi, double lipschitz, double tolerance,
            int maxSteps, const Transform& toWorld, std::string what)
-      : SurfaceShape(toWorld, lo, hi, /*closed=*/true), field_(std::move(field)), L_(lipschitz),
-        tol_(tolerance), maxSteps_(maxSteps), what_(std::move(what)) {}
+      : SurfaceShape(toWorld, lo, hi, /*closed=*/true),
+        field_(std::move(field)),
+        L_(lipschitz),
+        tol_(tolerance),
+        maxSteps_(maxSteps),
+        what_(std::move(what)) {}
 
   // The march of the header comment: steps of max(|f| / L, tol), bisection of every
   // sign change down to a bracket shorter than tol.
@@ -162,12 +170,11 @@ class Implicit final : public SurfaceShape {
     return p;
   }
 
-  Vec2f uvAt(const Vec3d& p) const override {
-    Vec3d c = 0.5 * (boxLo() + boxHi());
-    double u = std::atan2(p.y - c.y, p.x - c.x) / (2 * M_PI);
-    if (u < 0) u += 1;
-    if (u >= 1) u = 0;
-    return {float(u), float(std::clamp((p.z - boxLo().z) / (boxHi().z - boxLo().z), 0.0, 1.0))};
+  Vec2f uvAt(const Vec3d& p) const override { return axialUv(p); }
+  // dpdu, dpdv from these (u, v); dndu, dndv by SurfaceShape's central differences of the
+  // exact (automatic or analytic) gradient.
+  bool uvGradients(const Vec3d& p, Vec3d& gu, Vec3d& gv) const override {
+    return axialUvGradients(p, gu, gv);
   }
 
   int maxRootsPerLine() const override { return 2; }  // at least; Crofton sampling uses the most seen

@@ -59,7 +59,46 @@ inline Eval evaluate(const Patch& P, double u, double v) {
   return e;
 }
 
-inline Vec3d point(const Patch& P, double u, double v) { return evaluate(P, u, v).p; }
+inline Vec3d point(const Patch& P, double u, double v) {
+  return evaluate(P, u, v).p;
+}
+
+// Second derivatives of the cubic Bernstein weights at t.
+inline void bernstein2(double t, double d2b[4]) {
+  double s = 1 - t;
+  d2b[0] = 6 * s;
+  d2b[1] = 18 * t - 12;
+  d2b[2] = 6 - 18 * t;
+  d2b[3] = 6 * t;
+}
+
+// The first and second partial derivatives at (u, v): P_u, P_v, P_uu, P_uv, P_vv.
+struct Eval2 {
+  Vec3d du, dv, duu, duv, dvv;
+};
+
+inline Eval2 evaluate2(const Patch& P, double u, double v) {
+  double bu[4], dbu[4], d2bu[4], bv[4], dbv[4], d2bv[4];
+  bernstein(u, bu, dbu);
+  bernstein(v, bv, dbv);
+  bernstein2(u, d2bu);
+  bernstein2(v, d2bv);
+  Eval2 e;
+  for (int j = 0; j < 4; ++j) {
+    Vec3d row, rowDu, rowDuu;
+    for (int i = 0; i < 4; ++i) {
+      row += P[4 * j + i] * bu[i];
+      rowDu += P[4 * j + i] * dbu[i];
+      rowDuu += P[4 * j + i] * d2bu[i];
+    }
+    e.du += rowDu * bv[j];
+    e.dv += row * dbv[j];
+    e.duu += rowDuu * bv[j];
+    e.duv += rowDu * dbv[j];
+    e.dvv += row * d2bv[j];
+  }
+  return e;
+}
 
 // de Casteljau at t = 1/2 of the cubic a0..a3 (stride apart in `in`): left and right halves.
 inline void splitCurve(const Vec3d* in, int stride, Vec3d* lo, Vec3d* hi) {
@@ -67,8 +106,14 @@ inline void splitCurve(const Vec3d* in, int stride, Vec3d* lo, Vec3d* hi) {
   Vec3d b0 = (a0 + a1) * 0.5, b1 = (a1 + a2) * 0.5, b2 = (a2 + a3) * 0.5;
   Vec3d c0 = (b0 + b1) * 0.5, c1 = (b1 + b2) * 0.5;
   Vec3d d0 = (c0 + c1) * 0.5;
-  lo[0] = a0; lo[stride] = b0; lo[2 * stride] = c0; lo[3 * stride] = d0;
-  hi[0] = d0; hi[stride] = c1; hi[2 * stride] = b2; hi[3 * stride] = a3;
+  lo[0] = a0;
+  lo[stride] = b0;
+  lo[2 * stride] = c0;
+  lo[3 * stride] = d0;
+  hi[0] = d0;
+  hi[stride] = c1;
+  hi[2 * stride] = b2;
+  hi[3 * stride] = a3;
 }
 
 // The four quarters of a patch: child 2 a + b covers u in [a/2, (a+1)/2], v in [b/2, (b+1)/2].

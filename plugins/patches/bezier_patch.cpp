@@ -52,6 +52,7 @@
 
 #include "core/error.h"
 #include "core/geometry/shape.h"
+#include "core/geometry/surface_derivatives.h"
 #include "core/math/float_error.h"
 #include "core/plugin/registry.h"
 #include "core/scene/build_context.h"
@@ -64,14 +65,14 @@ namespace {
 
 constexpr int kNewtonIterations = 16;  // a cap: 3 or 4 steps are typical
 constexpr int kMaxDepth = 10;
-constexpr size_t kMaxNodes = size_t(1) << 22;  // 4.2 M spheres, 168 MB: a guard against typos
+constexpr size_t kMaxNodes = size_t(1) << 22;     // 4.2 M spheres, 168 MB: a guard against typos
 constexpr double kEpsD = 1.1102230246251565e-16;  // unit roundoff of double
 constexpr int kAreaCells = 16;                    // per parameter axis, for area sampling
 
 struct Node {
-  Vec3d centre;       // relative to the patch's origin
-  double radius = 0;  // rounded up
-  int32_t child = -1; // index of the first of 4 children, or -1 for a leaf
+  Vec3d centre;        // relative to the patch's origin
+  double radius = 0;   // rounded up
+  int32_t child = -1;  // index of the first of 4 children, or -1 for a leaf
 };
 
 struct PatchData {
@@ -106,7 +107,10 @@ class BezierPatches final : public Shape, public UserGeometry {
  public:
   BezierPatches(const std::vector<bezier::Patch>& world, double maxSphereRadius, int maxDepth, bool newton,
                 const Transform& toWorld, std::string source)
-      : newton_(newton), flip_(toWorld.determinant() < 0), toObject_(toWorld.inverse()), maxDepth_(maxDepth),
+      : newton_(newton),
+        flip_(toWorld.determinant() < 0),
+        toObject_(toWorld.inverse()),
+        maxDepth_(maxDepth),
         source_(std::move(source)) {
     for (const bezier::Patch& w : world) {
       PatchData pd;
@@ -170,8 +174,8 @@ class BezierPatches final : public Shape, public UserGeometry {
       // a few Newton steps restore double accuracy; they only move the point along the patch).
       Vec3d o = Vec3d(ray.origin) - pd.origin, d(ray.direction);
       bezier::NewtonResult r = bezier::newton(pd.local, o, d, u, v, double(hit.t), 0, 1, 0, 1, 4,
-                                              8e-15 * pd.radius + 1e-15 * length(o), 1e-6 * pd.radius + 1e-12 * length(o),
-                                              pd.collapsed);
+                                              8e-15 * pd.radius + 1e-15 * length(o),
+                                              1e-6 * pd.radius + 1e-12 * length(o), pd.collapsed);
       if (r.converged && std::abs(r.u - u) < 1e-4 && std::abs(r.v - v) < 1e-4) u = r.u, v = r.v;
       Vec3d local = bezier::point(pd.local, u, v);
       world = pd.origin + local;
@@ -183,11 +187,13 @@ class BezierPatches final : public Shape, public UserGeometry {
       s.p = Vec3f(world);
       s.pError = abs(s.p) * gamma(1) + Vec3f(float(leafRadius(pd, u, v)) * (1 + 2 * kMachineEpsilon));
     }
-    s.ng = Vec3f(normalAt(pd, u, v));
+    Vec3d n = normalAt(pd, u, v);
+    s.ng = Vec3f(n);
     s.ns = s.ng;
     s.uv = {float(u), float(v)};
     s.objectP = Vec3f(toObject_.point(world));
     s.primId = hit.primId;
+    derivatives(pd, u, v, n, s);
     return s;
   }
 
@@ -197,8 +203,8 @@ class BezierPatches final : public Shape, public UserGeometry {
   // of each patch (a cell is chosen by its area, then (u, v) uniformly in it).
   SurfaceSample sampleArea(Vec2f u, float uPick) const override {
     double target = double(uPick) * totalArea_;
-    size_t cell = std::min<size_t>(std::upper_bound(areaCdf_.begin(), areaCdf_.end(), target) - areaCdf_.begin(),
-                                   areaCdf_.size() - 1);
+    size_t cell = std::min<size_t>(
+        std::upper_bound(areaCdf_.begin(), areaCdf_.end(), target) - areaCdf_.begin(), areaCdf_.size() - 1);
     size_t perPatch = kAreaCells * kAreaCells;
     const PatchData& pd = patches_[cell / perPatch];
     size_t c = cell % perPatch;
@@ -206,7 +212,8 @@ class BezierPatches final : public Shape, public UserGeometry {
     Vec3d world = pd.origin + bezier::point(pd.local, pu, pv);
     SurfaceSample s;
     s.p = Vec3f(world);
-    s.pError = abs(s.p) * gamma(1) + Vec3f(float(1e-11 * pd.radius + 32 * kEpsD * (pd.maxAbs + maxComponent(abs(world)))));
+    s.pError = abs(s.p) * gamma(1) +
+               Vec3f(float(1e-11 * pd.radius + 32 * kEpsD * (pd.maxAbs + maxComponent(abs(world)))));
     s.n = Vec3f(normalAt(pd, pu, pv));
     return s;
   }
@@ -237,7 +244,8 @@ class BezierPatches final : public Shape, public UserGeometry {
     int sp = 0;
     double t0, t1;
     const Node& root = nodes_[pd.root];
-    if (!sphereChord(o, d, invDD, invLen, root.centre, root.radius, t0, t1) || t1 <= tMin || t0 >= tBest) return false;
+    if (!sphereChord(o, d, invDD, invLen, root.centre, root.radius, t0, t1) || t1 <= tMin || t0 >= tBest)
+      return false;
     stack[sp++] = {pd.root, 0, 0.0, 0.0, t0};
     bool found = false;
     double bu = 0, bv = 0;
@@ -254,17 +262,16 @@ class BezierPatches final : public Shape, public UserGeometry {
           // Box sides on a collapsed edge of the patch are approached, not clamped onto.
           unsigned soft = pd.collapsed & ((e.u0 == 0 ? 1u : 0u) | (e.u0 + h == 1 ? 2u : 0u) |
                                           (e.v0 == 0 ? 4u : 0u) | (e.v0 + h == 1 ? 8u : 0u));
-          bezier::NewtonResult r =
-              bezier::newton(pd.local, o, d, uc, vc, tc, std::max(0.0, e.u0 - m), std::min(1.0, e.u0 + h + m),
-                             std::max(0.0, e.v0 - m), std::min(1.0, e.v0 + h + m), kNewtonIterations, tight, loose,
-                             soft);
+          bezier::NewtonResult r = bezier::newton(
+              pd.local, o, d, uc, vc, tc, std::max(0.0, e.u0 - m), std::min(1.0, e.u0 + h + m),
+              std::max(0.0, e.v0 - m), std::min(1.0, e.v0 + h + m), kNewtonIterations, tight, loose, soft);
           if (!r.converged) continue;
           t = r.t, uc = r.u, vc = r.v;
         } else {
           t = tc;
         }
         // Embree keeps t as a float: the root must stay in range after rounding too.
-        if (t > tMin && t < tBest && float(t) > ray.tMin && float(t) < tMax) {
+        if (t > tMin && t<tBest&& float(t)> ray.tMin && float(t) < tMax) {
           tBest = t, bu = uc, bv = vc;
           found = true;
           if (anyHit) break;
@@ -276,7 +283,8 @@ class BezierPatches final : public Shape, public UserGeometry {
       int count = 0;
       for (int k = 0; k < 4; ++k) {
         const Node& c = nodes_[n.child + k];
-        if (!sphereChord(o, d, invDD, invLen, c.centre, c.radius, t0, t1) || t1 <= tMin || t0 >= tBest) continue;
+        if (!sphereChord(o, d, invDD, invLen, c.centre, c.radius, t0, t1) || t1 <= tMin || t0 >= tBest)
+          continue;
         Entry ke{n.child + k, e.level + 1, e.u0 + (k >> 1) * 0.5 * h, e.v0 + (k & 1) * 0.5 * h, t0};
         int j = count++;
         while (j > 0 && kids[j - 1].tEnter < ke.tEnter) kids[j] = kids[j - 1], --j;
@@ -308,6 +316,35 @@ class BezierPatches final : public Shape, public UserGeometry {
     } else {
       nodes_[slot] = n;
     }
+  }
+
+  // dpdu, dpdv: the exact partial derivatives P_u, P_v of the bicubic at (u, v) (the patches
+  // are stored in world space, so no transform). dndu, dndv by the Weingarten equations,
+  // with E, F, G the first and e, f, g the second fundamental form (e = n . P_uu, ...):
+  //   dn/du = ((f F - e G) P_u + (e F - f E) P_v) / (E G - F^2),
+  //   dn/dv = ((g F - f G) P_u + (f F - g E) P_v) / (E G - F^2),
+  // n being the hit's unit normal (flipped under a mirroring transform, which flips e, f, g
+  // and so dn alike). Where the patch is singular (a collapsed edge: the teapot's knob and
+  // bottom, P_u or P_v zero and normal() falls back to a limit normal) the tangents are an
+  // orthonormal frame of n scaled by the patch's bounding radius, and dndu = dndv = 0.
+  void derivatives(const PatchData& pd, double u, double v, const Vec3d& n, SurfaceHit& s) const {
+    bezier::Eval2 e = bezier::evaluate2(pd.local, u, v);
+    double E = dot(e.du, e.du), F = dot(e.du, e.dv), G = dot(e.dv, e.dv), det = E * G - F * F;
+    // Regular: both tangents non-negligible and not parallel (the test of bezier::normal).
+    bool regular = std::sqrt(E) > 1e-7 * pd.radius && std::sqrt(G) > 1e-7 * pd.radius &&
+                   det > 1e-14 * E * G && std::isfinite(det);
+    if (!regular) {
+      Vec3d a, b;
+      tangentFrame(n, pd.radius, a, b);
+      s.dpdu = Vec3f(a);
+      s.dpdv = Vec3f(b);
+      return;
+    }
+    s.dpdu = Vec3f(e.du);
+    s.dpdv = Vec3f(e.dv);
+    double L = dot(n, e.duu), M = dot(n, e.duv), N = dot(n, e.dvv);
+    s.dndu = Vec3f((e.du * (M * F - L * G) + e.dv * (L * F - M * E)) / det);
+    s.dndv = Vec3f((e.du * (N * F - M * G) + e.dv * (M * F - N * E)) / det);
   }
 
   Vec3d normalAt(const PatchData& pd, double u, double v) const {
@@ -365,8 +402,9 @@ std::vector<bezier::Patch> readInlinePatches(const Params& params) {
       const Json& point = patch[k];
       bool ok = point.is_array() && point.size() == 3;
       for (size_t c = 0; ok && c < 3; ++c) ok = point[c].is_number() && std::isfinite(point[c].get<double>());
-      if (!ok) params.fail(key + "[" + std::to_string(k) + "]", "expected a point [x, y, z] of finite numbers, got " +
-                                                               describeJson(point));
+      if (!ok)
+        params.fail(key + "[" + std::to_string(k) + "]",
+                    "expected a point [x, y, z] of finite numbers, got " + describeJson(point));
       out[p][k] = {point[0].get<double>(), point[1].get<double>(), point[2].get<double>()};
     }
   }
@@ -390,8 +428,8 @@ std::unique_ptr<Shape> makeBezierPatch(const Params& params, BuildContext& conte
   double maxSphereRadius = params.positive("max_sphere_radius", 0.05);
   int maxDepth = params.integer("max_depth", 8, 0);
   if (maxDepth > kMaxDepth)
-    params.fail("max_depth", "expected at most " + std::to_string(kMaxDepth) + " (4^depth spheres per patch), got " +
-                                 std::to_string(maxDepth));
+    params.fail("max_depth", "expected at most " + std::to_string(kMaxDepth) +
+                                 " (4^depth spheres per patch), got " + std::to_string(maxDepth));
   bool newton = params.boolean("newton", true);
   Transform toWorld = readTransform(params, "transform");
   for (size_t p = 0; p < patches.size(); ++p) {

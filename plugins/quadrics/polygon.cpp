@@ -94,7 +94,7 @@ class Polygon final : public Shape, public UserGeometry {
  public:
   Polygon(const std::vector<Vec3d>& objectVerts, const Vec3d& objectNormal, bool angleSum,
           const Transform& toWorld)
-      : angleSum_(angleSum), toObject_(toWorld.inverse()) {
+      : angleSum_(angleSum), toWorld_(toWorld), toObject_(toWorld.inverse()) {
     size_t n = objectVerts.size();
     normal_ = normalize(toWorld.normal(objectNormal));
     Vec3d centroid(0.0);
@@ -203,6 +203,12 @@ class Polygon final : public Shape, public UserGeometry {
       return float(std::clamp((x - lo) / (hi - lo), 0.0, 1.0));
     };
     s.uv = {unit(dot(rel, uAxis_), uvLo_.x, uvHi_.x), unit(dot(rel, vAxis_), uvLo_.y, uvHi_.y)};
+    // u and v are the object-space plane coordinates along uAxis_ and vAxis_ over the
+    // bounding rectangle's sides: dp/du and dp/dv are those axes times the sides, carried to
+    // world space (tangent to the world plane: normal_ is the inverse transpose of the
+    // object normal). A plane: dndu = dndv = 0.
+    s.dpdu = Vec3f(toWorld_.vector(uAxis_ * (uvHi_.x - uvLo_.x)));
+    s.dpdv = Vec3f(toWorld_.vector(vAxis_ * (uvHi_.y - uvLo_.y)));
     return s;
   }
 
@@ -225,7 +231,7 @@ class Polygon final : public Shape, public UserGeometry {
 
  private:
   bool angleSum_;
-  Transform toObject_;
+  Transform toWorld_, toObject_;
   Vec3d normal_;
   double d_ = 0;
   int axis_ = 2;

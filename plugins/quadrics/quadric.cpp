@@ -41,6 +41,7 @@
 
 #include "core/error.h"
 #include "core/geometry/solid.h"
+#include "core/geometry/surface_derivatives.h"
 #include "core/math/float_error.h"
 #include "core/plugin/registry.h"
 #include "core/scene/build_context.h"
@@ -148,7 +149,7 @@ class Quadric final : public Shape, public UserGeometry, public Solid {
       double e = std::abs(double(float(b[i].t)) - double(hit.t));
       if (b[i].code == code && e < best) best = e, t = b[i].t;
     }
-    return toSurfaceHit(hitAt(o, d, t, code));
+    return toSurfaceHit(hitAt(o, d, t, code), code);
   }
 
   const Solid* solid() const override { return closed() ? this : nullptr; }
@@ -178,7 +179,8 @@ class Quadric final : public Shape, public UserGeometry, public Solid {
   }
 
   SurfaceHit crossingHit(const Vec3d& origin, const Vec3d& direction, const Crossing& c) const override {
-    return toSurfaceHit(hitAt(toObject_.point(origin), toObject_.vector(direction), c.t, int(c.primId)));
+    return toSurfaceHit(hitAt(toObject_.point(origin), toObject_.vector(direction), c.t, int(c.primId)),
+                        int(c.primId));
   }
 
   float area() const override {
@@ -264,7 +266,7 @@ class Quadric final : public Shape, public UserGeometry, public Solid {
     return h;
   }
 
-  SurfaceHit toSurfaceHit(const HitInfo& h) const {
+  SurfaceHit toSurfaceHit(const HitInfo& h, int code) const {
     SurfaceHit s;
     s.p = Vec3f(h.pWorld);
     s.pError = Vec3f(h.errorWorld);
@@ -273,7 +275,75 @@ class Quadric final : public Shape, public UserGeometry, public Solid {
     s.uv = h.uv;
     s.objectP = Vec3f(h.pObject);
     s.primId = 0;
+    derivatives(h, code, s);
     return s;
+  }
+
+  // The gradients (object space) of uvAt's u and v at p on surface `code`, differentiated
+  // from their definitions: phi = atan2(y/b, x/a) / 2 pi has gradient
+  // (-Y / a, X / b, 0) / (2 pi (X^2 + Y^2)) with X = x/a, Y = y/b (zero on the axis, where it
+  // is undefined); the ellipsoid's v = 1/2 + asin(z/c) / pi has dv/dz = 1 / (pi c sqrt(1 - (z/c)^2))
+  // (zero at the poles, where it is infinite); a coordinate normalised to the bounds has
+  // 1 / width along its axis. The clamp of uvAt to [0, 1] is ignored (it only acts at the
+  // bounds).
+  void uvGradients(const Vec3d& p, int code, Vec3d& gu, Vec3d& gv) const {
+    const Vec3d &lo = q_.lower(), &hi = q_.upper();
+    auto along = [&](int axis) {
+      Vec3d g(0.0);
+      double w = hi[axis] - lo[axis];
+      if (w > 0) g[axis] = 1 / w;
+      return g;
+    };
+    if (code != 0) {
+      int axis = (code - 1) / 2;
+      gu = along((axis + 1) % 3);
+      gv = along((axis + 2) % 3);
+      return;
+    }
+    if (kind_ == Kind::HyperbolicParaboloid || kind_ == Kind::General) {
+      gu = along(0);
+      gv = along(1);
+      return;
+    }
+    Vec3d a = azimuthGradient(p.x / scales_.x, p.y / scales_.y);
+    gu = {a.x / scales_.x, a.y / scales_.y, 0};
+    if (kind_ == Kind::Ellipsoid) {
+      double z = p.z / scales_.z, w = 1 - z * z;
+      gv = Vec3d(0, 0, w > 0 ? 1 / (M_PI * scales_.z * std::sqrt(w)) : 0);
+    } else {
+      gv = along(2);
+    }
+  }
+
+  // dpdu, dpdv (the tangents of uvAt's parameterisation, surface_derivatives.h, carried to
+  // world space as vectors) and dndu, dndv: the world normal is m / |m| with m = N grad F
+  // (N the inverse transpose), so along an object tangent t, dm = N H t with H the Hessian
+  // [[2A, D, E], [D, 2B, F], [E, F, 2C]]. Where (u, v) is singular (the axis of the
+  // azimuth, the ellipsoid's poles, a general quadric vertical to its x, y projection) the
+  // tangents are an orthonormal frame of ng scaled by the world bounding box's diagonal.
+  // Caps are planes (dndu = dndv = 0); so is the cone's apex, whose normal is fixed.
+  void derivatives(const HitInfo& h, int code, SurfaceHit& s) const {
+    const Vec3d& p = h.pObject;
+    Vec3d g = code == 0 ? q_.form().gradient(p) : faceNormal(code);
+    Vec3d gu, gv, du, dv;
+    uvGradients(p, code, gu, gv);
+    if (isBlack(g) || !tangentsFromUvGradients(g, gu, gv, du, dv)) {
+      Vec3d wu, wv;
+      tangentFrame(h.nWorld, length(worldHi_ - worldLo_), wu, wv);
+      du = toObject_.vector(wu);
+      dv = toObject_.vector(wv);
+    }
+    s.dpdu = Vec3f(toWorld_.vector(du));
+    s.dpdv = Vec3f(toWorld_.vector(dv));
+    if (code != 0 || isBlack(g)) return;
+    const double* k = q_.form().k;
+    auto hessian = [&](const Vec3d& t) {
+      return Vec3d(2 * k[0] * t.x + k[3] * t.y + k[4] * t.z, k[3] * t.x + 2 * k[1] * t.y + k[5] * t.z,
+                   k[4] * t.x + k[5] * t.y + 2 * k[2] * t.z);
+    };
+    Vec3d m = toWorld_.normal(g);
+    s.dndu = Vec3f(unitVectorDerivative(m, toWorld_.normal(hessian(du))));
+    s.dndv = Vec3f(unitVectorDerivative(m, toWorld_.normal(hessian(dv))));
   }
 
   Vec2f uvAt(const Vec3d& p, int code) const {
