@@ -1,13 +1,15 @@
 # C++ tests: one Catch2 executable from tests/cpp/*.cpp; Python tests: pytest over
-# tests/python, run by ctest with the venv's interpreter.
+# tests/python, run by ctest with the venv's interpreter. Converted image textures are
+# cached inside the build tree, never in the user's ~/.cache.
 file(GLOB LANCER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/*.cpp)
 add_executable(lancer_tests ${LANCER_TEST_SOURCES})
 target_link_libraries(lancer_tests PRIVATE lancer_core Catch2::Catch2 OpenImageIO::OpenImageIO)
+target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/textures/noise.cpp)  # test_noise.cpp calls it
 target_compile_definitions(lancer_tests PRIVATE LANCER_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                 LANCER_BINARY_DIR="${CMAKE_BINARY_DIR}")
 include(Catch)
 catch_discover_tests(lancer_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                     PROPERTIES ENVIRONMENT "LANCER_TEST_PLUGIN_DIR=${CMAKE_BINARY_DIR}/tests/plugins")
+                     PROPERTIES ENVIRONMENT "LANCER_TEST_PLUGIN_DIR=${CMAKE_BINARY_DIR}/tests/plugins;LANCER_TEXTURE_CACHE=${CMAKE_BINARY_DIR}/texture-cache")
 
 # The minimal test plugin proves the plugin interface: it lives outside plugins/ and
 # is found through LANCER_PLUGIN_PATH. A twin built with a wrong ABI version proves the check.
@@ -20,4 +22,4 @@ target_compile_definitions(lancer_plugin_lancer_test_plugin_bad_abi PRIVATE LANC
 set(LANCER_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME pytest COMMAND ${LANCER_VENV_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(pytest PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  ENVIRONMENT "LANCER_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+  ENVIRONMENT "LANCER_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_BINARY_DIR}/python;LANCER_TEXTURE_CACHE=${CMAKE_BINARY_DIR}/texture-cache")

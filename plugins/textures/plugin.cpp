@@ -1,4 +1,4 @@
-// The textures plugin: procedural and (later) image textures, loaded only by scenes
+// The textures plugin: procedural and image textures, loaded only by scenes
 // that name one of its types.
 #include "core/plugin/registry.h"
 

@@ -1,0 +1,55 @@
+// "turbulence": Perlin's turbulence (a sum of octaves of |noise|), as a blend of two colours.
+//
+//   {"type": "turbulence", "octaves": 6, "lacunarity": 2, "gain": 0.5, "color1": 0,
+//    "color2": 1, "scale": 4, "space": "object"}
+//
+// t = turbulence(P) / S, turbulence(P) = sum_{i < octaves} gain^i (a_i |n(lacunarity^i P + o_i)|
+// + (1 - a_i) m), S = sum_i gain^i (so t is in [0, 1]; its mean is about m = E|n| = 0.2156), n =
+// noise::perlin, a_i the octave weights under the pixel footprint (noise.h: octave i
+// fades to its mean m as its feature size 1/lacunarity^i falls from 4 to 2 footprints),
+// P the texture-space point (solid.h: "space" "object" (default) or "world", "scale" 1,
+// optional "transform").
+// colour = (1 - t) color1 + t color2; the scalar (transparency, bump) is t.
+//   octaves     number of octaves, 1..16 (default 6)
+//   lacunarity  frequency ratio of successive octaves, > 1 (default 2)
+//   gain        amplitude ratio of successive octaves, > 0 (default 0.5)
+//   color1      colour at t = 0 (default 0)
+//   color2      colour at t = 1 (default 1)
+#include "core/plugin/registry.h"
+#include "core/scene/build_context.h"
+#include "plugins/textures/solid.h"
+
+namespace lancer::textures {
+
+namespace {
+
+class TurbulenceTexture final : public Texture {
+ public:
+  explicit TurbulenceTexture(const Params& p)
+      : space_(p),
+        fractal_(p),
+        color1_(p.color("color1", Color(0.f))),
+        color2_(p.color("color2", Color(1.f))) {}
+
+  Color evaluate(const TextureQuery& q) const override {
+    return blendColors(color1_, color2_, evaluateScalar(q));
+  }
+  float evaluateScalar(const TextureQuery& q) const override {
+    return fractal_.turbulence(space_.point(q), space_.footprint(q));
+  }
+  Color maxValue() const override { return max(color1_, color2_); }
+  bool usesFootprint() const override { return true; }  // octaves fade under the footprint
+
+ private:
+  SolidSpace space_;
+  Fractal fractal_;
+  Color color1_, color2_;
+};
+
+}  // namespace
+
+LANCER_REGISTER_TYPE(Texture, "turbulence", [](const Params& p, BuildContext&) -> std::unique_ptr<Texture> {
+  return std::make_unique<TurbulenceTexture>(p);
+});
+
+}  // namespace lancer::textures
