@@ -1,0 +1,159 @@
+"""Textures through the whole renderer: Blinn bump mapping against its closed form on a
+plane, alpha cut-outs for camera and shadow rays, textured transparency, and what the
+report says about them. Top-down orthographic views, one sample at each pixel centre."""
+import math
+
+import numpy as np
+import pytest
+
+from render_helpers import TopDownOrtho, effect, floor_quad, phong, render
+
+CAM = TopDownOrtho(32, 32, 8.0)  # pixel 0.25: the floor quad of half 5 fills the view
+HALF = 5.0
+
+
+def waves_scene(light_dir, amplitude=0.3, fu=2.0, fv=3.0, scale=1.0, bump=True):
+    material = phong(kd=0.8)
+    if bump:
+        material["bump"] = {"texture": "h", "scale": scale}
+    return {
+        "lancer": 1, "camera": CAM.camera(), "film": CAM.film(aovs=["normal"]),
+        "integrator": {"type": "whitted"},
+        "textures": {"h": {"type": "waves", "amplitude": amplitude, "fu": fu, "fv": fv}},
+        "materials": {"m": material},
+        "lights": [{"type": "directional", "direction": light_dir, "intensity": 3.0, "shadows": False}],
+        "objects": [floor_quad("m", half=HALF)],
+    }
+
+
+def expected_bump_radiance(light_dir, amplitude=0.3, fu=2.0, fv=3.0, scale=1.0):
+    """Blinn's M = N + D for the floor quad P(u,v) = (-5 + 10u, 0, 5 - 10v): P'_u = (10,0,0),
+    P'_v = (0,0,-10), N = (0,100,0), n x P'_v = (-10,0,0), n x P'_u = (0,0,-10), so
+    M = (-10 F_u, 100, 10 F_v); radiance kd/pi E cos(M, L) times the terminator term."""
+    L = -np.asarray(light_dir, float)
+    L /= np.linalg.norm(L)
+    out = np.zeros((CAM.height, CAM.width))
+    for j in range(CAM.height):
+        for i in range(CAM.width):
+            x, z = CAM.world(i, j)
+            u, v = (x + HALF) / (2 * HALF), (HALF - z) / (2 * HALF)
+            fu_ = scale * amplitude * 2 * math.pi * fu * math.cos(2 * math.pi * fu * u) * math.sin(2 * math.pi * fv * v)
+            fv_ = scale * amplitude * 2 * math.pi * fv * math.sin(2 * math.pi * fu * u) * math.cos(2 * math.pi * fv * v)
+            m = np.array([-10 * fu_, 100.0, 10 * fv_])
+            m /= np.linalg.norm(m)
+            cos_s, cos_g, cos_gs = m @ L, L[1], m[1]
+            g = min(1.0, cos_g / (cos_s * cos_gs)) if cos_s > 0 else 0.0
+            shadowing = -g ** 3 + g ** 2 + g
+            out[j, i] = 0.8 / math.pi * 3.0 * max(cos_s, 0.0) * shadowing
+    return out
+
+
+@pytest.mark.parametrize("light_dir", [[0, -1, 0], [-0.6, -1, 0.3]])
+def test_bump_on_a_plane_matches_blinns_closed_form(light_dir):
+    img = render(waves_scene(light_dir))
+    expected = expected_bump_radiance(light_dir)
+    got = np.asarray(img)[..., 0]
+    err = np.max(np.abs(got - expected) / np.maximum(expected, 1e-3))
+    print(f"bump closed form, light {light_dir}: max relative error {err:.2e}")
+    assert err < 1e-4
+    # Control: a bump 10% stronger is far outside that tolerance.
+    stronger = expected_bump_radiance(light_dir, scale=1.1)
+    assert np.max(np.abs(got - stronger) / np.maximum(stronger, 1e-3)) > 1e-3
+    # And the normal AOV shows the perturbed normal.
+    normal = np.asarray(img.aovs["normal"])
+    assert np.max(np.abs(normal[..., 1])) < 1.0 - 1e-4
+
+
+def test_bump_report_and_no_bump_control():
+    img = render(waves_scene([0, -1, 0]))
+    assert effect(img.report, "bump_mapping")["runs"]
+    assert effect(img.report, "ray_differentials")["runs"]
+    flat = render(waves_scene([0, -1, 0], bump=False))
+    assert not effect(flat.report, "bump_mapping")["runs"]
+    assert np.allclose(np.asarray(flat)[..., 0], 0.8 / math.pi * 3.0, rtol=1e-5)
+
+
+def cutout_scene(alpha, light_dir=(0.5, -1, 0.0), shadows=True):
+    """A red card at y = 1 (half 2) over a white floor; its alpha is a 4x4 checker of
+    opaque (1) and empty (0) squares, or a constant."""
+    card = {"type": "quad", "material": "card", "corner": [-2, 1, 2], "edge_u": [4, 0, 0], "edge_v": [0, 0, -4]}
+    return {
+        "lancer": 1, "camera": CAM.camera(), "film": CAM.film(aovs=[]),
+        "integrator": {"type": "whitted"},
+        "textures": {"holes": {"type": "checker", "color1": 1, "color2": 0, "scale": 4}},
+        "materials": {"card": phong(kd=[0.9, 0.0, 0.0], alpha=alpha), "floor": phong(kd=0.9)},
+        "lights": [{"type": "directional", "direction": list(light_dir), "intensity": 2.0, "shadows": shadows}],
+        "objects": [card, floor_quad("floor", half=HALF)],
+    }
+
+
+def card_opaque(x, z):
+    """The checker on the card: u = (x + 2) / 4, v = (2 - z) / 4; colour1 (alpha 1) on
+    the square containing u = v = 0."""
+    u, v = (x + 2) / 4, (2 - z) / 4
+    if not (0 <= u < 1 and 0 <= v < 1):
+        return None
+    return (math.floor(u * 4) + math.floor(v * 4)) % 2 == 0
+
+
+def test_alpha_cuts_holes_for_camera_and_shadow_rays():
+    img = render(cutout_scene({"texture": "holes"}))
+    rgb = np.asarray(img)
+    light = np.array([0.5, -1.0, 0.0])
+    cos_floor = 1.0 / np.linalg.norm(light)
+    lit_floor = 0.9 / math.pi * 2.0 * cos_floor
+    checked = {"card": 0, "lit floor": 0, "shadowed floor": 0}
+    for j in range(CAM.height):
+        for i in range(CAM.width):
+            x, z = CAM.world(i, j)
+            if abs(((x + 2) * 4) % 4 - 2) < 1e-6 or abs(((2 - z) * 4) % 4 - 2) < 1e-6:
+                continue
+            opaque = card_opaque(x, z)
+            if opaque:
+                assert rgb[j, i, 1] == 0 and rgb[j, i, 0] > 0, (i, j)  # the red card
+                checked["card"] += 1
+                continue
+            # The floor: its shadow ray towards the light crosses y = 1 at x - 0.5.
+            blocker = card_opaque(x - 0.5, z)
+            if blocker:
+                assert np.allclose(rgb[j, i], 0.0, atol=1e-7), (i, j, rgb[j, i])
+                checked["shadowed floor"] += 1
+            else:
+                assert np.allclose(rgb[j, i], lit_floor, rtol=1e-5), (i, j, rgb[j, i])
+                checked["lit floor"] += 1
+    assert min(checked.values()) > 20, checked
+    assert effect(img.report, "alpha_cutouts")["runs"]
+    # Control: the same card without alpha hides the floor beneath it entirely.
+    solid = np.asarray(render(cutout_scene(1.0)))
+    holes = [(i, j) for j in range(CAM.height) for i in range(CAM.width) if card_opaque(*CAM.world(i, j)) is False]
+    assert len(holes) > 50
+    assert all(solid[j, i, 1] == 0 for i, j in holes)  # red card everywhere
+    assert all(rgb[j, i, 1] > 0 or np.all(rgb[j, i] == 0) for i, j in holes)  # floor, lit or shadowed
+    assert not effect(render(cutout_scene(1.0)).report, "alpha_cutouts")["runs"]
+
+
+def test_fractional_alpha_covers_its_fraction():
+    # The card alone against the background: coverage is alpha, to sampling noise.
+    scene = cutout_scene(0.3, shadows=False)
+    scene["objects"] = scene["objects"][:1]
+    scene["film"]["jitter"] = True
+    img = render(scene, spp=64)
+    coverage = np.asarray(img.aovs["alpha"])
+    inside = coverage[CAM.height // 4 + 1: 3 * CAM.height // 4 - 1, CAM.width // 4 + 1: 3 * CAM.width // 4 - 1]
+    print(f"alpha 0.3: mean coverage {inside.mean():.4f}")
+    assert abs(inside.mean() - 0.3) < 0.02
+    assert abs(coverage[0, 0]) == 0  # outside the card: background
+
+
+def test_textured_transparency_blends_by_the_texture():
+    scene = cutout_scene(1.0, light_dir=(0, -1, 0), shadows=False)
+    scene["materials"]["card"] = phong(kd=[0.9, 0.0, 0.0], transparency={"texture": "holes"})
+    scene["textures"]["holes"] = {"type": "checker", "color1": 0.25, "color2": 0.75, "scale": 4}
+    rgb = np.asarray(render(scene))
+    card = 0.9 / math.pi * 2.0
+    for (x, z) in [(-1.75, 1.75), (-1.25, 1.75), (0.25, -0.75)]:
+        i, j = int(CAM.column_of(x)), int(CAM.row_of(z))
+        t = 0.25 if card_opaque(x, z) else 0.75
+        # I = t I_behind + (1 - t) I_surface (seed 3.3): red from the card, white floor behind.
+        assert rgb[j, i, 0] == pytest.approx(t * card + (1 - t) * card, rel=1e-5)
+        assert rgb[j, i, 1] == pytest.approx(t * card, rel=1e-5)
