@@ -157,3 +157,95 @@ def test_textured_transparency_blends_by_the_texture():
         # I = t I_behind + (1 - t) I_surface (seed 3.3): red from the card, white floor behind.
         assert rgb[j, i, 0] == pytest.approx(t * card + (1 - t) * card, rel=1e-5)
         assert rgb[j, i, 1] == pytest.approx(t * card, rel=1e-5)
+
+
+def test_bump_from_an_image_height_map_takes_finite_differences(tmp_path):
+    """The waves height F stored in a float image: bump then differentiates the lookups by
+    central differences at half the pixel footprint (du = 0.0125 here). With bilinear
+    lookups that matches the closed form to the difference quotient's error,
+    (2 pi f du)^2 / 6 ~ 0.4% of F'. Trilinear lookups filter the height over the
+    footprint first (a MIP level of ~25 texels), which flattens the bump a little more:
+    the antialiased bump, weaker than the point-sampled one."""
+    import lancer
+    n = 1024
+    v, u = (np.mgrid[0:n, 0:n] + 0.5) / n
+    v = 1 - v  # row 0 is the top of the image: v = 1
+    height = np.sin(2 * math.pi * 2.0 * u) * np.sin(2 * math.pi * 3.0 * v)
+    lancer.write_image(np.repeat(height[..., None], 3, axis=2).astype(np.float32), tmp_path / "height.exr")
+    light = [-0.6, -1, 0.3]
+    expected = expected_bump_radiance(light)
+    flat = expected_bump_radiance(light, scale=0.0)
+    results = {}
+    for filt in ("bilinear", "trilinear"):
+        scene = waves_scene(light, scale=0.3)
+        scene["textures"]["h"] = {"type": "image", "file": str(tmp_path / "height.exr"), "colorspace": "raw",
+                                  "filter": filt}
+        got = np.asarray(render(scene))[..., 0]
+        results[filt] = (np.max(np.abs(got - expected) / expected), np.mean(np.abs(got - flat)))
+    stronger = np.max(np.abs(expected_bump_radiance(light, scale=1.1) - expected) / expected)
+    print(f"image height map: bilinear max relative error {results['bilinear'][0]:.2e}, "
+          f"trilinear {results['trilinear'][0]:.2e}; a 10% stronger bump differs by {stronger:.2e}")
+    assert results["bilinear"][0] < 5e-3
+    assert stronger > 4 * results["bilinear"][0]
+    assert results["trilinear"][0] < 5e-2
+    assert results["trilinear"][1] < results["bilinear"][1]  # filtered: less bump contrast
+
+
+def test_normal_map_sets_the_tangent_space_normal():
+    """A constant tangent-space normal (0.3, -0.3, 0.9055) on the floor quad: T = P'_u = +x,
+    B = n x T turned towards P'_v = -z, n = +y, so the world normal is (0.3, 0.9055, 0.3).
+    (Tilted much further, the eye-side fix would bend it: the camera looks straight down.)"""
+    nz = math.sqrt(1 - 2 * 0.3 ** 2)
+    local = np.array([0.3, -0.3, nz])
+    colour = list(0.5 + 0.5 * local)
+    scene = waves_scene([0, -1, 0], bump=False)
+    scene["textures"]["nm"] = {"type": "checker", "color1": colour, "color2": colour}
+    scene["materials"]["m"]["normal_map"] = {"texture": "nm"}
+    img = render(scene)
+    normal = np.asarray(img.aovs["normal"])
+    expected = np.array([0.3, nz, 0.3])
+    assert np.allclose(normal, expected, atol=1e-5), normal[0, 0]
+    # Lit from straight above: kd/pi E cos, cos = n_y, times the terminator term (G >= 1 here).
+    assert np.allclose(np.asarray(img)[..., 0], 0.8 / math.pi * 3.0 * nz, rtol=1e-5)
+    # Control: the flat map (0.5, 0.5, 1) leaves the normal alone.
+    scene["textures"]["nm"] = {"type": "checker", "color1": [0.5, 0.5, 1.0], "color2": [0.5, 0.5, 1.0]}
+    flat = np.asarray(render(scene).aovs["normal"])
+    assert np.allclose(flat, [0, 1, 0], atol=1e-6)
+
+
+def receding_scene(image, filt, spp):
+    """A ground quad 200 units deep under a low camera; the image (a fine checker) is
+    tiled 400 times along each edge, so its squares shrink far below a pixel towards
+    the horizon."""
+    return {
+        "lancer": 1,
+        "camera": {"type": "perspective", "position": [0, 1, 0], "look_at": [0, 0.6, -10], "fov": 40},
+        "film": {"width": 64, "height": 32, "spp": spp, "filter": "box", "aovs": []},
+        "integrator": {"type": "whitted"},
+        "textures": {"c": {"type": "image", "file": str(image), "colorspace": "raw", "filter": filt,
+                           "uv_scale": 400}},
+        "materials": {"m": phong(kd={"texture": "c"})},
+        "lights": [{"type": "ambient", "intensity": 1.0}],
+        "objects": [{"type": "quad", "material": "m", "corner": [-100, 0, 0], "edge_u": [200, 0, 0],
+                     "edge_v": [0, 0, -200]}],
+    }
+
+
+def test_receding_checkerboard_does_not_alias_with_filtered_lookups(tmp_path):
+    """The pixel's true value is the texture averaged over its footprint: a render with
+    many point samples converges to it. At 1 spp, point lookups ('closest') alias (noise
+    and moire towards the horizon); MIP-filtered ones stay close to the converged image."""
+    import lancer
+    n = 64
+    y, x = np.mgrid[0:n, 0:n]
+    checker = (((x // 4) + (y // 4)) % 2).astype(np.float32) * 0.8 + 0.1
+    lancer.write_image(np.repeat(checker[..., None], 3, axis=2), tmp_path / "checker.exr")
+    reference = np.asarray(render(receding_scene(tmp_path / "checker.exr", "closest", 256), spp=256))
+    errors = {}
+    for filt in ("closest", "trilinear", "anisotropic"):
+        img = np.asarray(render(receding_scene(tmp_path / "checker.exr", filt, 1), spp=1))
+        errors[filt] = float(np.sqrt(np.mean((img - reference) ** 2)))
+    print("receding checker, RMSE at 1 spp against 256 spp point sampling:",
+          ", ".join(f"{k} {v:.4f}" for k, v in errors.items()))
+    assert errors["trilinear"] < 0.5 * errors["closest"]
+    assert errors["anisotropic"] < 0.5 * errors["closest"]
