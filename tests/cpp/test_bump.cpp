@@ -6,6 +6,7 @@
 
 #include "core/integrators/shading.h"
 #include "core/materials/bump.h"
+#include "plugins/textures/noise.h"
 #include "test_helpers.h"
 
 using namespace lancer;
@@ -149,4 +150,43 @@ TEST_CASE("Bump.ShadowingHidesThePerturbedTerminator") {
   }
   sc.bumped = false;
   CHECK(bumpShadowing(sc, grazing) == 1.0f);
+}
+
+TEST_CASE("Bump.SolidTextureHeightFollowsItsGradientAlongTheSurface") {
+  // A solid texture's height differentiated by bump's central differences, which move p
+  // and objectP along P'_u, P'_v, equals its 3D gradient projected on the tangents:
+  // F_u = scale * grad(t) . toObject(P'_u), with t = 0.5 + 0.5 perlin(4 P) for "noise".
+  auto texture = test::build<Texture>(TypeCategory::Texture,
+                                      test::json(R"({"type": "noise", "scale": 4, "space": "object"})"));
+  Linear3 toObject;  // object = world scaled by 1/2 along x: toObject = diag(0.5, 1, 1)
+  toObject.m[0] = 0.5f;
+  const float heightScale = 0.05f;
+  // withMap false is the control: differences that ignore the object's transform.
+  auto worstError = [&](bool withMap) {
+    double worst = 0;
+    for (int k = 0; k < 50; ++k) {
+      TextureQuery q;
+      q.p = {0.37f * k - 3.1f, 0.25f * (k % 7), 0.11f * k};
+      q.objectP = toObject(q.p);
+      q.dpdu = {1.5f, 0.2f * (k % 3), 0};
+      q.dpdv = {0, 0.3f, 2.0f};
+      q.n = normalize(cross(q.dpdu, q.dpdv));
+      q.toObject = withMap ? &toObject : nullptr;
+      float dFdu, dFdv;
+      heightDerivatives(*texture, heightScale, q, dFdu, dFdv);
+      Vec3f gradient;
+      textures::noise::perlin(q.objectP * 4.0f, gradient);
+      Vec3f gradT = gradient * (0.5f * 4.0f);  // d t / d objectP
+      float expectU = heightScale * dot(gradT, toObject(q.dpdu));
+      float expectV = heightScale * dot(gradT, toObject(q.dpdv));
+      float size = heightScale * 0.5f * 4.0f * 3.0f;  // a bound on |F_u| for scale
+      worst =
+          std::max({worst, double(std::abs(dFdu - expectU) / size), double(std::abs(dFdv - expectV) / size)});
+    }
+    return worst;
+  };
+  double worst = worstError(true), control = worstError(false);
+  INFO("worst error relative to the derivatives' scale: " << worst << "; without the object map " << control);
+  CHECK(worst < 2e-3);
+  CHECK(control > 0.05);
 }
