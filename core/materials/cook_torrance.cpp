@@ -34,7 +34,7 @@ class CookTorranceMaterial final : public Material {
       params.fail("ior", "give either ks (Schlick's F0) or ior (exact Fresnel), not both");
     exactFresnel_ = hasIor && !params.has("ks");
     ks_ = readColorInput(params, "ks", Color(0.04f), context);
-    roughness_ = float(params.positive("roughness", 0.3));
+    roughness_ = readScalarInput(params, "roughness", 0.3, true, context);
   }
 
   Color brdf(const ShadingContext& sc, const Vec3f& wi) const override {
@@ -44,7 +44,7 @@ class CookTorranceMaterial final : public Material {
     Vec3f h = normalize(wi + sc.wo);
     float nh = dot(sc.n, h), oh = dot(sc.wo, h);
     if (nh <= 0 || oh <= 0) return f;
-    float m2 = roughness_ * roughness_;
+    float m = roughness(sc), m2 = m * m;
     float cos2 = nh * nh;
     float tan2 = (1 - cos2) / cos2;
     float d = std::exp(-tan2 / m2) / (kPi * m2 * cos2 * cos2);
@@ -61,7 +61,9 @@ class CookTorranceMaterial final : public Material {
   }
 
   Color diffuse(const ShadingContext& sc) const override { return kd_.eval(sc.texture); }
-  bool usesTextures() const override { return Material::usesTextures() || kd_.texture || ks_.texture; }
+  bool usesTextures() const override {
+    return Material::usesTextures() || kd_.texture || ks_.texture || roughness_.texture;
+  }
 
   float pdf(const ShadingContext& sc, const Vec3f& wi) const override { return smoothPdf(sc, wi, lobes(sc)); }
 
@@ -75,7 +77,8 @@ class CookTorranceMaterial final : public Material {
         wi = Frame(sc.n).toWorld(squareToCosineHemisphere(u));
       } else {
         // Beckmann: tan^2(theta_h) = -m^2 log(1 - u), density D(h) cos(theta_h).
-        float tan2 = -roughness_ * roughness_ * std::log(1 - u.x);
+        float m = roughness(sc);
+        float tan2 = -m * m * std::log(1 - u.x);
         float cosH = 1 / std::sqrt(1 + tan2), sinH = std::sqrt(std::max(0.0f, 1 - cosH * cosH));
         float phi = 2 * kPi * u.y;
         Vec3f h = Frame(sc.n).toWorld({sinH * std::cos(phi), sinH * std::sin(phi), cosH});
@@ -119,7 +122,7 @@ class CookTorranceMaterial final : public Material {
         h = h / len;
         float nh = dot(sc.n, h), oh = dot(sc.wo, h);
         if (nh > 0 && oh > 0) {
-          float m2 = roughness_ * roughness_, cos2 = nh * nh;
+          float m = roughness(sc), m2 = m * m, cos2 = nh * nh;
           float d = std::exp(-(1 - cos2) / cos2 / m2) / (kPi * m2 * cos2 * cos2);
           p += l.w[1] * d * nh / (4 * oh);
         }
@@ -128,8 +131,11 @@ class CookTorranceMaterial final : public Material {
     return p / l.total;
   }
 
+  // A textured roughness is kept above 1e-3: the Beckmann D has no limit at 0.
+  float roughness(const ShadingContext& sc) const { return std::max(1e-3f, roughness_.eval(sc.texture)); }
+
   ColorInput kd_, ks_;
-  float roughness_ = 0.3f;
+  ScalarInput roughness_;
   bool exactFresnel_ = false;
 };
 

@@ -29,7 +29,7 @@ class PhongMaterial final : public Material {
     readCommon(params, context);
     kd_ = readColorInput(params, "kd", Color(0.5f), context);
     ks_ = readColorInput(params, "ks", Color(0.f), context);
-    shininess_ = float(params.nonNegative("shininess", 20.0));
+    shininess_ = readScalarInput(params, "shininess", 20.0, false, context);
     blinn_ = params.choice("highlight", {"phong", "blinn"}, "phong") == "blinn";
     Color sum = kd_.upperBound() + ks_.upperBound() + kr.upperBound() + kt.upperBound();
     const char* channel[] = {"red", "green", "blue"};
@@ -42,6 +42,7 @@ class PhongMaterial final : public Material {
   Color brdf(const ShadingContext& sc, const Vec3f& wi) const override {
     Color f = kd_.eval(sc.texture) * kInvPi;
     if (ks_.isZero()) return f;
+    float n = shininess(sc);
     float cosAlpha;
     float norm;
     if (blinn_) {
@@ -49,18 +50,20 @@ class PhongMaterial final : public Material {
       float len = length(h);
       if (len == 0) return f;
       cosAlpha = dot(sc.n, h / len);
-      norm = (shininess_ + 8) / (8 * kPi);
+      norm = (n + 8) / (8 * kPi);
     } else {
       Vec3f r = sc.n * (2 * dot(sc.n, wi)) - wi;
       cosAlpha = dot(r, sc.wo);
-      norm = (shininess_ + 2) / (2 * kPi);
+      norm = (n + 2) / (2 * kPi);
     }
-    if (cosAlpha > 0) f += ks_.eval(sc.texture) * (norm * std::pow(cosAlpha, shininess_));
+    if (cosAlpha > 0) f += ks_.eval(sc.texture) * (norm * std::pow(cosAlpha, n));
     return f;
   }
 
   Color diffuse(const ShadingContext& sc) const override { return kd_.eval(sc.texture); }
-  bool usesTextures() const override { return Material::usesTextures() || kd_.texture || ks_.texture; }
+  bool usesTextures() const override {
+    return Material::usesTextures() || kd_.texture || ks_.texture || shininess_.texture;
+  }
 
   bool hasSmoothLobes(const ShadingContext&) const override { return !kd_.isZero() || !ks_.isZero(); }
 
@@ -78,11 +81,11 @@ class PhongMaterial final : public Material {
       if (x < l.w[0]) {
         wi = Frame(sc.n).toWorld(squareToCosineHemisphere(u));
       } else if (blinn_) {
-        Vec3f h = Frame(sc.n).toWorld(squareToCosinePower(u, shininess_));
+        Vec3f h = Frame(sc.n).toWorld(squareToCosinePower(u, shininess(sc)));
         if (dot(sc.wo, h) <= 0) return false;
         wi = reflectDirection(sc.wo, h);
       } else {
-        wi = Frame(reflectDirection(sc.wo, sc.n)).toWorld(squareToCosinePower(u, shininess_));
+        wi = Frame(reflectDirection(sc.wo, sc.n)).toWorld(squareToCosinePower(u, shininess(sc)));
       }
       return finishSmoothSample(sc, wi, smoothPdf(sc, wi, l), out);
     }
@@ -120,9 +123,9 @@ class PhongMaterial final : public Material {
         if (len == 0) return p / l.total;
         h = h / len;
         float oh = dot(sc.wo, h);
-        lobe = oh > 0 ? cosinePowerPdf(dot(sc.n, h), shininess_) / (4 * oh) : 0.0f;
+        lobe = oh > 0 ? cosinePowerPdf(dot(sc.n, h), shininess(sc)) / (4 * oh) : 0.0f;
       } else {
-        lobe = cosinePowerPdf(dot(reflectDirection(sc.wo, sc.n), wi), shininess_);
+        lobe = cosinePowerPdf(dot(reflectDirection(sc.wo, sc.n), wi), shininess(sc));
       }
       p += l.w[1] * lobe;
     }
@@ -130,7 +133,8 @@ class PhongMaterial final : public Material {
   }
 
   ColorInput kd_, ks_;
-  float shininess_ = 20;
+  float shininess(const ShadingContext& sc) const { return std::max(0.0f, shininess_.eval(sc.texture)); }
+  ScalarInput shininess_;
   bool blinn_ = false;
 };
 

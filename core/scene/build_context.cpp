@@ -49,4 +49,16 @@ ColorInput readColorInput(const Params& params, const std::string& key, const Co
   return input;
 }
 
+ScalarInput readScalarInput(const Params& params, const std::string& key, double fallback, bool positive,
+                            BuildContext& context) {
+  ScalarInput input;
+  if (auto name = params.textureReference(key)) {
+    input.texture = context.texture(params, key, *name);
+    input.textureName = *name;
+    return input;
+  }
+  input.value = float(positive ? params.positive(key, fallback) : params.nonNegative(key, fallback));
+  return input;
+}
+
 }  // namespace lancer

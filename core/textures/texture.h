@@ -1,5 +1,6 @@
 // Textures: functions of the shading point that give a colour or a scalar. Any colour
-// material parameter, `transparency`, `alpha`, `bump` and `normal_map` may name one
+// material parameter, `roughness`, `shininess`, `transparency`, `alpha`, `bump` and
+// `normal_map` may name one
 // ({"texture": NAME}); ColorInput holds either a constant or a texture.
 //
 // A query carries three views of the point (world, object space for solid textures,
@@ -75,8 +76,21 @@ struct ColorInput {
   bool isZero() const { return !texture && isBlack(value); }
 };
 
+// A scalar parameter (roughness, shininess): a number, or a texture whose scalar
+// (evaluateScalar) is the value itself.
+struct ScalarInput {
+  float value = 0;
+  const Texture* texture = nullptr;
+  std::string textureName;
+
+  float eval(const TextureQuery& q) const { return texture ? texture->evaluateScalar(q) : value; }
+};
+
 // Reads key as a colour (number or triple) or as {"texture": NAME} from the scene's textures.
 ColorInput readColorInput(const Params& params, const std::string& key, const Color& fallback,
                           BuildContext& context);
+// Reads key as a number (positive when `positive`, else non-negative) or {"texture": NAME}.
+ScalarInput readScalarInput(const Params& params, const std::string& key, double fallback, bool positive,
+                            BuildContext& context);
 
 }  // namespace lancer

@@ -249,3 +249,19 @@ def test_receding_checkerboard_does_not_alias_with_filtered_lookups(tmp_path):
           ", ".join(f"{k} {v:.4f}" for k, v in errors.items()))
     assert errors["trilinear"] < 0.5 * errors["closest"]
     assert errors["anisotropic"] < 0.5 * errors["closest"]
+
+
+@pytest.mark.parametrize("material,key,value", [("cook_torrance", "roughness", 0.35), ("phong", "shininess", 0.6)])
+def test_scalar_parameters_take_textures(material, key, value):
+    """A texture whose scalar is `value` everywhere gives the same image as the number."""
+    def scene(param):
+        s = waves_scene([-0.6, -1, 0.3], bump=False)
+        s["materials"]["m"] = {"type": material, "kd": 0.5, "ks": 0.3, key: param}
+        s["textures"]["k"] = {"type": "checker", "color1": value, "color2": value}
+        return s
+    constant = np.asarray(render(scene(value)))
+    textured = render(scene({"texture": "k"}))
+    assert np.array_equal(np.asarray(textured), constant)
+    assert effect(textured.report, "textures")["runs"]
+    other = np.asarray(render(scene(value * 1.5)))  # control: the parameter shows in the image
+    assert np.max(np.abs(other - constant)) > 1e-3
