@@ -142,9 +142,12 @@ Effects analyseEffects(const Scene& scene) {
       if (t->usesFootprint()) filtered.insert(t->name.empty() ? "(unnamed)" : t->name);
   e.rayDifferentials = !filtered.empty() || e.bump;
   std::string differentialsWhy = "no texture filters over a pixel footprint and no bump mapping";
-  if (!filtered.empty()) differentialsWhy = "textures " + quotedList(filtered) + " filter over the pixel footprint";
-  if (e.bump) differentialsWhy += std::string(filtered.empty() ? "" : "; ") + "bump mapping differentiates at the footprint's scale";
-  if (e.rayDifferentials && filtered.empty()) differentialsWhy = "bump mapping differentiates at the footprint's scale";
+  if (e.rayDifferentials) {
+    std::vector<std::string> reasons;
+    if (!filtered.empty()) reasons.push_back("textures " + quotedList(filtered) + " filter over the pixel footprint");
+    if (e.bump) reasons.push_back("bump mapping differentiates at the footprint's scale");
+    differentialsWhy = reasons[0] + (reasons.size() > 1 ? "; " + reasons[1] : "");
+  }
   e.list.push_back({"ray_differentials", e.rayDifferentials, differentialsWhy});
   e.emission = !emissive.empty();
   e.list.push_back({"emission", e.emission,

@@ -118,8 +118,8 @@ class Sphere final : public Shape, public UserGeometry, public Solid {
     if (!(r > 0)) return;
     double rho = std::hypot(local.x, local.z);
     double sinTheta = rho / r, cosTheta = -local.y / r;
-    double phi = std::atan2(-local.z, local.x);
-    double cosPhi = std::cos(phi), sinPhi = std::sin(phi);
+    // phi = atan2(-z, x): its cosine and sine straight from the point.
+    double cosPhi = rho > 0 ? local.x / rho : 1.0, sinPhi = rho > 0 ? -local.z / rho : 0.0;
     Vec3d dpdv = Vec3d(cosTheta * cosPhi, sinTheta, -cosTheta * sinPhi) * (M_PI * r);
     Vec3d dpdu = Vec3d(-sinPhi, 0, -cosPhi) * (2 * M_PI * r * sinTheta);
     if (sinTheta < 1e-6) dpdu = Vec3d(-sinPhi, 0, -cosPhi) * (M_PI * r);

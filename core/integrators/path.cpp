@@ -137,7 +137,7 @@ class PathIntegrator final : public Integrator {
 
       // Transparency: continue straight on with probability t (a null event).
       if (scene.effects.transparency && m.transparency.enabled() && nulls < 64) {
-        float t = m.transparency.at(dot(ns, wo), sc.texture);
+        float t = m.transparency.at(dot(sc.texture.n, wo), sc.texture);  // unperturbed, as shadow rays
         if (t > 0 && samples.next1D() < t) {
           ++nulls;
           ++counters.transparency;
@@ -185,8 +185,10 @@ class PathIntegrator final : public Integrator {
       prevPdf = bs.pdf;
       prevP = hit.p;
       ++depth;
-      if (bs.transmission) ++counters.refraction;
-      else ++counters.reflection;
+      if (bs.transmission)
+        ++counters.refraction;
+      else
+        ++counters.reflection;
 
       // Russian roulette (unbiased): from the 4th segment on, and below min_contribution.
       float throughput = maxComponent(beta) * etaProduct;
@@ -198,9 +200,12 @@ class PathIntegrator final : public Integrator {
         beta = beta / q;
       }
       ray = spawn(hit, bs.wi);
-      if (!bs.delta) differential.valid = false;
-      else if (bs.transmission) differential = refractDifferential(shaded, differential, bs.wi, frontFace ? 1 / m.ior : m.ior);
-      else differential = reflectDifferential(shaded, differential, bs.wi);
+      if (!bs.delta)
+        differential.valid = false;
+      else if (bs.transmission)
+        differential = refractDifferential(shaded, differential, bs.wi, frontFace ? 1 / m.ior : m.ior);
+      else
+        differential = reflectDifferential(shaded, differential, bs.wi);
     }
     out.radiance = result;
     return out;
@@ -212,9 +217,9 @@ class PathIntegrator final : public Integrator {
     const EnvironmentLight* env = nullptr;
     const AreaLight* area = nullptr;
     float areaInv = 0;
-    bool constant = false;    // the ambient + background environment: camera rays see only the background
+    bool constant = false;  // the ambient + background environment: camera rays see only the background
     bool shadowTest = true;
-    bool mis = true;          // false for lights with shadows: false (light sampling alone)
+    bool mis = true;  // false for lights with shadows: false (light sampling alone)
   };
 
   static Ray spawn(const SurfaceHit& hit, const Vec3f& direction) {

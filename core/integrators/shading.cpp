@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/integrators/visibility.h"
 #include "core/math/optics.h"
 
 namespace lancer {
@@ -61,19 +62,7 @@ ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& di
   Vec3f outward = flat ? hit.ng : hit.ns;
 
   TextureQuery& q = s.sc.texture;
-  q.p = hit.p;
-  q.objectP = hit.objectP;
-  q.uv = hit.uv;
-  q.n = outward;
-  q.dpdu = hit.dpdu;
-  q.dpdv = hit.dpdv;
-  if (object.hasTransform) {
-    q.toObject = &object.vectorToObject;
-    Vec3f on = object.normalToObject(outward);
-    q.objectN = lengthSquared(on) > 0 ? normalize(on) : outward;
-  } else {
-    q.objectN = outward;
-  }
+  q = pointQuery(object, hit, outward);
   if (scene.effects.rayDifferentials) computeFootprint(hit, differential, q);
 
   Vec3f ns = outward;
@@ -82,8 +71,10 @@ ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& di
   ns = faceForward(ns, ng);
   if (bumped) ns = keepReflectionAbove(ns, ng, wo);
 
+  // Flat-shaded meshes have a constant normal per face; flat analytic shapes shade
+  // with ng, whose derivatives dn/du, dn/dv are.
   float sign = dot(outward, ng) < 0 ? -1.0f : 1.0f;
-  if (!flat) {
+  if (!flat || !object.shape->triangleMesh()) {
     s.dndx = (hit.dndu * q.dudx + hit.dndv * q.dvdx) * sign;
     s.dndy = (hit.dndu * q.dudy + hit.dndv * q.dvdy) * sign;
   }

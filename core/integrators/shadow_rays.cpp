@@ -14,7 +14,8 @@ float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pErro
     r.direction = ls.wi;
   } else {
     // Aim at the light point moved off its own surface, and stop just before it.
-    Vec3f target = isBlack(ls.pLightError) ? ls.pLight : offsetRayOrigin(ls.pLight, ls.pLightError, ls.nLight, -ls.wi);
+    Vec3f target =
+        isBlack(ls.pLightError) ? ls.pLight : offsetRayOrigin(ls.pLight, ls.pLightError, ls.nLight, -ls.wi);
     r.direction = target - r.origin;
     r.tMax = nextFloatDown(1.0f);
   }

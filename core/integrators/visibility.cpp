@@ -20,21 +20,25 @@ uint32_t floatBits(float f) {
 
 }  // namespace
 
-TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit) {
+TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit, const Vec3f& n) {
   TextureQuery q;
   q.p = hit.p;
   q.objectP = hit.objectP;
   q.uv = hit.uv;
-  q.n = hit.ns;
-  q.objectN = hit.ns;
+  q.n = n;
+  q.objectN = n;
   q.dpdu = hit.dpdu;
   q.dpdv = hit.dpdv;
   if (object.hasTransform) {
     q.toObject = &object.vectorToObject;
-    Vec3f on = object.normalToObject(hit.ns);
+    Vec3f on = object.normalToObject(n);
     if (lengthSquared(on) > 0) q.objectN = normalize(on);
   }
   return q;
+}
+
+TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit) {
+  return pointQuery(object, hit, object.shading == ShadingMode::Flat ? hit.ng : hit.ns);
 }
 
 bool cutsOut(const SceneObject& object, const SurfaceHit& hit) {

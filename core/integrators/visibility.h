@@ -9,8 +9,10 @@
 namespace lancer {
 
 // A texture query at a hit without footprint or perturbation (point lookups for alpha
-// and for transparency along shadow rays).
+// and for transparency along shadow rays; shadeHit adds the footprint). n: the outward
+// shading normal the object shades with (hit.ns, or hit.ng when flat).
 TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit);
+TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit, const Vec3f& n);
 
 // Whether the surface point `hit` of `object` is cut out.
 bool cutsOut(const SceneObject& object, const SurfaceHit& hit);

@@ -50,12 +50,14 @@ class WhittedIntegrator final : public Integrator {
  private:
   // differential: of `ray` (the camera's, carried through mirrors and refractions;
   // invalid when unknown).
-  Color radiance(const Scene& scene, Ray ray, const RayDifferential& differential, int depth, const Color& weight,
-                 SampleStream& samples, RayCounters& counters, CameraSample* firstHit) const {
+  Color radiance(const Scene& scene, Ray ray, const RayDifferential& differential, int depth,
+                 const Color& weight, SampleStream& samples, RayCounters& counters,
+                 CameraSample* firstHit) const {
     if (!isValidRay(ray)) {
       ++counters.invalid;
       return Color(0.f);
     }
+    const Vec3f eye = ray.origin;  // before cut-outs move the ray on
     RayHit rh;
     if (!intersectSurface(scene, ray, rh)) return leaves(ray);
     ShadedHit s = shadeHit(scene, ray, differential, rh);
@@ -68,11 +70,14 @@ class WhittedIntegrator final : public Integrator {
     }
 
     Color result(0.f);
-    if (scene.effects.emission && !isBlack(m.emission) && (s.sc.frontFace || m.twoSided)) result += m.emission;
+    if (scene.effects.emission && !isBlack(m.emission) && (s.sc.frontFace || m.twoSided))
+      result += m.emission;
     if (depth >= settings.maxDepth) return result;  // the last segment sees emitters only
 
-    float t = scene.effects.transparency ? m.transparency.at(dot(s.sc.n, s.sc.wo), s.sc.texture) : 0.0f;
-    Color surface = directLight(scene, s, ray, depth == 1 && scene.camera->isParallel(), samples, counters);
+    // n_z from the unperturbed normal, as shadow rays see it.
+    float t =
+        scene.effects.transparency ? m.transparency.at(dot(s.sc.texture.n, s.sc.wo), s.sc.texture) : 0.0f;
+    Color surface = directLight(scene, s, eye, depth == 1 && scene.camera->isParallel(), samples, counters);
     if (scene.effects.ambient) surface += m.diffuse(s.sc) * ambient_;
 
     Color surfaceWeight = weight * (1 - t);
@@ -88,8 +93,8 @@ class WhittedIntegrator final : public Integrator {
           Color w = surfaceWeight * kt;
           if (maxComponent(w) >= settings.minContribution) {
             ++counters.refraction;
-            surface += kt * radiance(scene, spawn(s.hit, wt), refractDifferential(s, differential, wt, eta), depth + 1, w,
-                                     samples, counters, nullptr);
+            surface += kt * radiance(scene, spawn(s.hit, wt), refractDifferential(s, differential, wt, eta),
+                                     depth + 1, w, samples, counters, nullptr);
           }
         } else {
           kr += kt;  // total internal reflection: the transmitted weight goes to the mirror ray
@@ -101,8 +106,8 @@ class WhittedIntegrator final : public Integrator {
       if (maxComponent(w) >= settings.minContribution) {
         ++counters.reflection;
         Vec3f wr = reflectDirection(s.sc.wo, s.sc.n);
-        surface += kr * radiance(scene, spawn(s.hit, wr), reflectDifferential(s, differential, wr), depth + 1, w,
-                                 samples, counters, nullptr);
+        surface += kr * radiance(scene, spawn(s.hit, wr), reflectDifferential(s, differential, wr), depth + 1,
+                                 w, samples, counters, nullptr);
       }
     }
     result += surface * (1 - t);
@@ -110,7 +115,9 @@ class WhittedIntegrator final : public Integrator {
     if (t > 0 && maxComponent(weight * t) >= settings.minContribution) {
       ++counters.transparency;
       Vec3f d = normalize(ray.direction);
-      result += radiance(scene, spawn(s.hit, d), differential, depth + 1, weight * t, samples, counters, nullptr) * t;
+      result +=
+          radiance(scene, spawn(s.hit, d), differential, depth + 1, weight * t, samples, counters, nullptr) *
+          t;
     }
     return result;
   }
@@ -125,10 +132,14 @@ class WhittedIntegrator final : public Integrator {
 
   // eyeAtInfinity: the ray comes from a parallel camera, so every vertex sees the eye
   // along the same direction rather than towards the ray's own origin.
-  Color directLight(const Scene& scene, const ShadedHit& s, const Ray& ray, bool eyeAtInfinity,
+  Color directLight(const Scene& scene, const ShadedHit& s, const Vec3f& eye, bool eyeAtInfinity,
                     SampleStream& samples, RayCounters& counters) const {
-    const TriangleMesh* mesh = s.object->shading == ShadingMode::Gouraud ? s.object->shape->triangleMesh() : nullptr;
-    if (!mesh) return directLightAt(scene, s.sc, s.hit.p, s.hit.pError, s.sc.ng, *s.object->material, samples, counters);
+    // A perturbed normal has no per-vertex value: bumped Gouraud meshes are lit per hit.
+    const TriangleMesh* mesh =
+        s.object->shading == ShadingMode::Gouraud && !s.sc.bumped ? s.object->shape->triangleMesh() : nullptr;
+    if (!mesh)
+      return directLightAt(scene, s.sc, s.hit.p, s.hit.pError, s.sc.ng, *s.object->material, samples,
+                           counters);
     // Gouraud (seed 3.2.3.3): light the triangle's three vertices, with their own
     // normals and shadow tests, and interpolate the intensities.
     const uint32_t* tri = mesh->triangle(s.hit.primId);
@@ -138,17 +149,19 @@ class WhittedIntegrator final : public Integrator {
       Vec3f pv = mesh->position(tri[k]);
       ShadingContext vc = s.sc;
       vc.p = pv;
-      vc.wo = eyeAtInfinity ? s.sc.wo : normalize(ray.origin - pv);
+      vc.wo = eyeAtInfinity ? s.sc.wo : normalize(eye - pv);
       vc.n = faceForward(mesh->normal(tri[k]), s.sc.ng);
       if (isBlack(vc.n)) vc.n = s.sc.ng;
-      vc.bumped = false;  // the vertex normals stand in for the shading normal
-      sum += directLightAt(scene, vc, pv, mesh->vertexError(tri[k]), s.sc.ng, *s.object->material, samples, counters) * b[k];
+      sum += directLightAt(scene, vc, pv, mesh->vertexError(tri[k]), s.sc.ng, *s.object->material, samples,
+                           counters) *
+             b[k];
     }
     return sum;
   }
 
   Color directLightAt(const Scene& scene, const ShadingContext& sc, const Vec3f& p, const Vec3f& pError,
-                      const Vec3f& ng, const Material& m, SampleStream& samples, RayCounters& counters) const {
+                      const Vec3f& ng, const Material& m, SampleStream& samples,
+                      RayCounters& counters) const {
     Color total(0.f);
     for (size_t i = 0; i < scene.lights.size(); ++i) {
       const Light& light = *scene.lights[i];
@@ -176,7 +189,6 @@ class WhittedIntegrator final : public Integrator {
     }
     return total;
   }
-
 
   // A ray that leaves the scene sees the environment lights, or else the background.
   Color leaves(const Ray& ray) const {

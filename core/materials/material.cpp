@@ -71,18 +71,24 @@ void Material::readSurfaceCommon(const Params& params, BuildContext& context) {
       alpha.textureName = *texture;
     } else {
       alpha.value = float(params.nonNegative("alpha"));
-      if (alpha.value > 1) params.fail("alpha", "expected a number in [0, 1], got " + describeJson(params.raw("alpha")));
+      if (alpha.value > 1)
+        params.fail("alpha", "expected a number in [0, 1], got " + describeJson(params.raw("alpha")));
     }
   }
+  if (alpha.enabled() && !isBlack(emission))
+    params.fail("alpha",
+                "an emitting material cannot have alpha (its light would still shine from the holes)");
   if (params.has("transparency")) {
     const Json& t = params.raw("transparency");
     if (t.is_object() && t.contains("texture")) {
       transparency.kind = Transparency::Kind::Textured;
-      transparency.texture = context.texture(params, "transparency", *params.textureReference("transparency"));
+      transparency.texture =
+          context.texture(params, "transparency", *params.textureReference("transparency"));
     } else if (t.is_number()) {
       transparency.kind = Transparency::Kind::Constant;
       transparency.t = float(params.nonNegative("transparency"));
-      if (transparency.t > 1) params.fail("transparency", "expected a number in [0, 1], got " + describeJson(t));
+      if (transparency.t > 1)
+        params.fail("transparency", "expected a number in [0, 1], got " + describeJson(t));
     } else {
       Params tp = params.object("transparency");
       transparency.kind = Transparency::Kind::Curved;
@@ -139,7 +145,8 @@ Color fresnelConductor(float cosThetaI, const Color& eta, const Color& k) {
   return out;
 }
 
-bool Material::finishSmoothSample(const ShadingContext& sc, const Vec3f& wi, float pdf, BsdfSample& out) const {
+bool Material::finishSmoothSample(const ShadingContext& sc, const Vec3f& wi, float pdf,
+                                  BsdfSample& out) const {
   float cosTheta = dot(sc.n, wi);
   if (cosTheta <= 0 || dot(sc.ng, wi) <= 0 || !(pdf > 0)) return false;
   out.wi = wi;

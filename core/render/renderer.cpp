@@ -34,9 +34,10 @@ RenderResult render(const Scene& scene, const RenderOptions& options, RenderCont
   const Camera& camera = *scene.camera;
   const Integrator& integrator = *scene.integrator;
   Film& film = result.film;
-  // With n samples a pixel, each sample's footprint is about 1/sqrt(n) of the pixel: the
-  // pixel filter averages the rest. Not below 1/8, where lookups would alias again.
-  const float differentialScale = std::max(0.125f, 1.0f / std::sqrt(float(spp)));
+  // With n jittered samples a pixel, each sample's footprint is about 1/sqrt(n) of the
+  // pixel: the pixel filter averages the rest. Not below 1/8, where lookups would alias
+  // again; a whole pixel when every sample sits at the centre (no jitter).
+  const float differentialScale = fs.jitter ? std::max(0.125f, 1.0f / std::sqrt(float(spp))) : 1.0f;
 
   auto start = std::chrono::steady_clock::now();
   // Embree builds and traces on TBB too: a global_control caps both at `threads`.

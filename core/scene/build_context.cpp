@@ -32,11 +32,6 @@ const Texture* BuildContext::texture(const Params& params, const std::string& ke
   return it->second;
 }
 
-float Texture::evaluateScalar(const TextureQuery& query) const {
-  Color c = evaluate(query);
-  return (c.x + c.y + c.z) * (1.0f / 3.0f);
-}
-
 ColorInput readColorInput(const Params& params, const std::string& key, const Color& fallback,
                           BuildContext& context) {
   ColorInput input;

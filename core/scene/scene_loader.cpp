@@ -245,6 +245,9 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
       if (op.has("transform")) setObjectTransform(object, readTransform(op, "transform"));
       if (object.shading == ShadingMode::Gouraud && !object.shape->triangleMesh())
         context.note(object.name + ": " + object.shape->describe() + " has no vertices; shading gouraud falls back to phong");
+      else if (object.shading == ShadingMode::Gouraud && object.material->normalPerturbation.enabled())
+        context.note(object.name + ": its material perturbs the normal, which has no per-vertex value; shading gouraud "
+                                   "lights it per hit (as phong)");
       attach(std::move(object));
     }
   }

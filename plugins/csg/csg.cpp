@@ -77,7 +77,7 @@ struct Node {
 class Csg final : public Shape, public UserGeometry, public Solid {
  public:
   Csg(Op op, std::unique_ptr<Shape> left, std::unique_ptr<Shape> right, const Transform& toWorld)
-      : left_(std::move(left)), right_(std::move(right)) {
+      : left_(std::move(left)), right_(std::move(right)), toObject_(toWorld.inverse()), identity_(toWorld.isIdentity()) {
     nodes_.push_back({op, 0, 0});
     int32_t l = absorb(*left_, toWorld), r = absorb(*right_, toWorld);
     nodes_[0].left = l;
@@ -369,6 +369,9 @@ class Csg final : public Shape, public UserGeometry, public Solid {
         s.dndu = s.dndv = Vec3f(0.f);
       }
     }
+    // Solid textures see the csg's own object space (the scene's map from world vectors
+    // to object space is the csg's transform), not the leaf's.
+    if (!leaf.identity) s.objectP = identity_ ? s.p : Vec3f(toObject_.point(Vec3d(s.p)));
     // The inside of a difference's right operand: both normals reversed, so are their
     // derivatives; the tangents stay (the parameterisation is the leaf's).
     if (e.flipped) {
@@ -383,6 +386,8 @@ class Csg final : public Shape, public UserGeometry, public Solid {
   std::unique_ptr<Shape> left_, right_;  // own the leaves (and nested csg nodes)
   std::vector<Node> nodes_;              // nodes_[0] is this csg's root
   std::vector<Leaf> leaves_;
+  Transform toObject_;  // world to the csg's own object space
+  bool identity_ = true;
   Box3 bounds_;
 };
 

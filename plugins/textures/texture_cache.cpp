@@ -149,6 +149,14 @@ PreparedTexture prepareTexture(const SourceImage& source, const Conversion& conv
       << mtime.time_since_epoch().count() << '\n'
       << (colorConvert ? conversion.fromColorSpace + " -> " + conversion.toColorSpace : "as stored") << '\n'
       << conversion.wrapModes;
+  if (colorConvert) {
+    // The conversion depends on the OCIO config too: its path, size and date.
+    std::error_code configError;
+    const uintmax_t configSize = fs::file_size(conversion.configPath, configError);
+    const auto configTime = fs::last_write_time(conversion.configPath, configError);
+    key << '\n' << conversion.configPath << '\n' << (configError ? 0 : configSize) << '\n'
+        << (configError ? 0 : configTime.time_since_epoch().count());
+  }
   const std::string name = hex(fnv1a(key.str()));
 
   const fs::path dir = textureCacheDir();
@@ -170,9 +178,9 @@ PreparedTexture prepareTexture(const SourceImage& source, const Conversion& conv
   }
   fs::rename(tmp, target, ec);
   if (ec) {
+    const std::string why = ec.message();  // before remove() overwrites ec
     fs::remove(tmp, ec);
-    throw std::runtime_error("cannot move the converted texture into " + target.string() + ": " +
-                             ec.message());
+    throw std::runtime_error("cannot move the converted texture into " + target.string() + ": " + why);
   }
   return {target.string(), true, false};
 }

@@ -265,3 +265,35 @@ def test_scalar_parameters_take_textures(material, key, value):
     assert effect(textured.report, "textures")["runs"]
     other = np.asarray(render(scene(value * 1.5)))  # control: the parameter shows in the image
     assert np.max(np.abs(other - constant)) > 1e-3
+
+
+def aov_scene(objects, textures, materials):
+    return {"lancer": 1, "camera": {"type": "perspective", "position": [0, 0, 8], "look_at": [0, 0, 0], "fov": 40},
+            "film": {"width": 32, "height": 32, "spp": 1, "jitter": False}, "integrator": {"type": "aov"},
+            "textures": textures, "materials": materials, "objects": objects}
+
+
+def test_csg_parts_show_solid_textures_in_the_csg_object_space():
+    """A csg's own transform defines its object space, also for parts that have their own
+    transform: the part then shows the pattern a plain shape at the same place in that
+    space shows."""
+    textures = {"f": {"type": "fbm", "scale": 3}}
+    materials = {"m": phong(kd={"texture": "f"})}
+    plain = aov_scene([{"type": "sphere", "center": [0.5, 0, 0], "radius": 1, "material": "m",
+                        "transform": [{"scale": 2}]}], textures, materials)
+    part = aov_scene([{"type": "csg", "op": "union", "material": "m", "transform": [{"scale": 2}],
+                       "left": {"type": "sphere", "radius": 1, "transform": [{"translate": [0.5, 0, 0]}]},
+                       "right": {"type": "sphere", "center": [0, 0, -50], "radius": 0.1}}], textures, materials)
+    a, b = np.asarray(render(plain)), np.asarray(render(part))
+    assert np.max(np.abs(a - b)) < 1e-4
+    assert np.ptp(a) > 0.1  # the pattern is there
+
+
+def test_gouraud_with_bump_is_lit_per_hit_and_says_so():
+    scene = waves_scene([0, -1, 0])
+    scene["objects"][0] = {"type": "mesh", "material": "m", "vertices": [-5, 0, 5, 5, 0, 5, 5, 0, -5, -5, 0, -5],
+                           "indices": [0, 1, 2, 0, 2, 3], "uvs": [0, 0, 1, 0, 1, 1, 0, 1], "shading": "gouraud"}
+    img = render(scene)
+    assert any("lights it per hit" in note for note in img.report["notes"]), img.report["notes"]
+    flat = render(waves_scene([0, -1, 0], bump=False))
+    assert np.max(np.abs(np.asarray(img) - np.asarray(flat))) > 1e-2  # the bump shows
