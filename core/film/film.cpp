@@ -45,12 +45,14 @@ ImageChannels Film::resolve(int spp, const std::vector<std::string>& aovs) const
   image.width = width_;
   image.height = height_;
   image.channelNames = {"R", "G", "B", "A"};
-  bool albedo = false, normal = false, depth = false, variance = false;
+  // The AOVs' channels in the order the scene lists them.
+  enum class Aov { Albedo, Normal, Depth, Variance };
+  std::vector<Aov> order;
   for (const std::string& a : aovs) {
-    if (a == "albedo") albedo = true, image.channelNames.insert(image.channelNames.end(), {"albedo.R", "albedo.G", "albedo.B"});
-    if (a == "normal") normal = true, image.channelNames.insert(image.channelNames.end(), {"N.X", "N.Y", "N.Z"});
-    if (a == "depth") depth = true, image.channelNames.push_back("Z");
-    if (a == "variance") variance = true, image.channelNames.insert(image.channelNames.end(), {"variance.R", "variance.G", "variance.B"});
+    if (a == "albedo") order.push_back(Aov::Albedo), image.channelNames.insert(image.channelNames.end(), {"albedo.R", "albedo.G", "albedo.B"});
+    if (a == "normal") order.push_back(Aov::Normal), image.channelNames.insert(image.channelNames.end(), {"N.X", "N.Y", "N.Z"});
+    if (a == "depth") order.push_back(Aov::Depth), image.channelNames.push_back("Z");
+    if (a == "variance") order.push_back(Aov::Variance), image.channelNames.insert(image.channelNames.end(), {"variance.R", "variance.G", "variance.B"});
   }
   size_t nc = image.channelNames.size();
   image.pixels.resize(pixels_.size() * nc);
@@ -61,17 +63,27 @@ ImageChannels Film::resolve(int spp, const std::vector<std::string>& aovs) const
     int c = 0;
     for (int k = 0; k < 3; ++k) out[c++] = p.radiance[k] * inv;
     out[c++] = p.alpha * inv;
-    if (albedo) for (int k = 0; k < 3; ++k) out[c++] = p.albedo[k] * inv;
-    if (normal) {
-      // The mean of unit normals, renormalised where the pixel saw a surface.
-      float len = length(p.normal);
-      for (int k = 0; k < 3; ++k) out[c++] = len > 0 ? p.normal[k] / len : 0.0f;
-    }
-    if (depth) out[c++] = p.depth * inv;
-    if (variance) {
-      Moments m = moments_.empty() ? Moments{} : moments_[i];
-      float n = float(m.count);
-      for (int k = 0; k < 3; ++k) out[c++] = m.count > 1 ? std::max(0.0f, m.m2[k]) / (n * (n - 1)) : 0.0f;
+    for (Aov aov : order) {
+      switch (aov) {
+        case Aov::Albedo:
+          for (int k = 0; k < 3; ++k) out[c++] = p.albedo[k] * inv;
+          break;
+        case Aov::Normal: {
+          // The mean of unit normals, renormalised where the pixel saw a surface.
+          float len = length(p.normal);
+          for (int k = 0; k < 3; ++k) out[c++] = len > 0 ? p.normal[k] / len : 0.0f;
+          break;
+        }
+        case Aov::Depth:
+          out[c++] = p.depth * inv;
+          break;
+        case Aov::Variance: {
+          Moments m = moments_.empty() ? Moments{} : moments_[i];
+          float n = float(m.count);
+          for (int k = 0; k < 3; ++k) out[c++] = m.count > 1 ? std::max(0.0f, m.m2[k]) / (n * (n - 1)) : 0.0f;
+          break;
+        }
+      }
     }
   }
   return image;

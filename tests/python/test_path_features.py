@@ -119,3 +119,14 @@ def test_transparency_is_a_null_event_with_whitted_expectation():
     print(f"transparency: whitted {w.reshape(-1, 3).mean(0)}, path {m} +- {s}")
     assert np.all(np.abs(m - w.reshape(-1, 3).mean(0)) < 5 * s + 1e-5)
     assert np.all(s < 0.01 * m)
+
+
+def test_aovs_hold_their_own_channels_in_any_listed_order():
+    ordered = cornell(res=8, spp=2)
+    ordered["film"]["aovs"] = ["albedo", "normal", "depth", "variance"]
+    shuffled = cornell(res=8, spp=2)
+    shuffled["film"]["aovs"] = ["variance", "depth", "normal", "albedo"]
+    a, b = render(ordered, spp=2), render(shuffled, spp=2)
+    for name in ("albedo", "normal", "depth", "variance"):
+        assert np.array_equal(a.aovs[name], b.aovs[name]), name
+    assert not np.array_equal(a.aovs["depth"], a.aovs["variance"][..., 0])
