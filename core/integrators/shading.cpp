@@ -84,6 +84,7 @@ ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& di
   s.sc.wo = wo;
   s.sc.frontFace = frontFace;
   s.sc.bumped = bumped;
+  s.sc.terminatorShadowing = bumped && m.normalPerturbation.shadowing;
   return s;
 }
 
@@ -107,7 +108,7 @@ Vec3f keepReflectionAbove(const Vec3f& ns, const Vec3f& ng, const Vec3f& wo) {
 }
 
 float bumpShadowing(const ShadingContext& sc, const Vec3f& wi) {
-  if (!sc.bumped) return 1;
+  if (!sc.terminatorShadowing) return 1;
   float cosG = dot(sc.ng, wi), cosS = dot(sc.n, wi), cosGS = dot(sc.ng, sc.n);
   if (cosG <= 0 || cosS <= 0 || cosGS <= 0) return cosG > 0 && cosS > 0 ? 1.0f : 0.0f;
   float g = std::min(1.0f, cosG / (cosS * cosGS));

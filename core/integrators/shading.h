@@ -31,7 +31,7 @@ RayDifferential refractDifferential(const ShadedHit& s, const RayDifferential& i
 
 // The factor that hides the terminator of a perturbed normal (Estevez, Kulla et al.'s
 // bump shadowing): G = min(1, (ng.wi) / ((ns.wi)(ng.ns))), shadowing -G^3 + G^2 + G.
-// 1 when the normal was not perturbed.
+// 1 when the normal was not perturbed, or its material asks for "shadowing": false.
 float bumpShadowing(const ShadingContext& sc, const Vec3f& wi);
 
 // A perturbed normal bent back towards ng until the mirror direction of wo lies above

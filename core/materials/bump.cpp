@@ -111,6 +111,7 @@ NormalPerturbation readNormalPerturbation(const Params& params, BuildContext& co
   out.kind = bump ? NormalPerturbation::Kind::Height : NormalPerturbation::Kind::NormalMap;
   out.scale = float(p.number("scale", 1.0));
   if (!std::isfinite(out.scale)) p.fail("scale", "expected a finite number");
+  out.shadowing = p.boolean("shadowing", true);
   p.finish();
   return out;
 }

@@ -2,6 +2,7 @@
 // tangent-space normal map. Any material takes one:
 //   "bump":       {"texture": NAME, "scale": 0.01}   height F = scale * texture scalar
 //   "normal_map": {"texture": NAME, "scale": 1}      RGB in [0,1] -> (2c - 1), xy scaled
+// Both take "shadowing" (default true): the terminator term of bumpShadowing.
 // The shading normal that the material then sees is the perturbed one; see
 // docs/textures.md for the derivation, the finite differences and the terminator fixes.
 #pragma once
@@ -20,6 +21,7 @@ struct NormalPerturbation {
   const Texture* texture = nullptr;
   std::string textureName;
   float scale = 1;
+  bool shadowing = true;  // direct light takes the terminator term (core/integrators/shading.h)
 
   bool enabled() const { return kind != Kind::None; }
   // The perturbed unit normal for the unit outward shading normal n at q. q.dpdu, q.dpdv

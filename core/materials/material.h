@@ -28,9 +28,10 @@ struct ShadingContext {
   // Whether wo is on the side of the shape's outward (geometric) normal: a ray entering a
   // transmissive object sees frontFace true. Interfaces with an ior need it.
   bool frontFace = true;
-  // n was perturbed by bump or normal mapping: direct light then takes the shadowing
-  // term that hides the perturbed normal's terminator (bumpShadowing).
+  // n was perturbed by bump or normal mapping; terminatorShadowing: direct light then
+  // takes the term that hides the perturbed normal's terminator (bumpShadowing).
   bool bumped = false;
+  bool terminatorShadowing = false;
 };
 
 // One direction drawn from a material's scattering function (path integrator).

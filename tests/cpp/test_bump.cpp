@@ -133,7 +133,7 @@ TEST_CASE("Bump.ShadowingHidesThePerturbedTerminator") {
   ShadingContext sc;
   sc.ng = {0, 0, 1};
   sc.n = normalize(Vec3f(0.5f, 0, 1));
-  sc.bumped = true;
+  sc.bumped = sc.terminatorShadowing = true;
   // Light grazing the geometric surface from the side the bump leans to: faded to 0.
   Vec3f grazing = normalize(Vec3f(1, 0, 0.01f));
   CHECK(bumpShadowing(sc, grazing) < 0.05f);
@@ -148,7 +148,7 @@ TEST_CASE("Bump.ShadowingHidesThePerturbedTerminator") {
     CHECK(s >= previous - 1e-6f);
     previous = s;
   }
-  sc.bumped = false;
+  sc.terminatorShadowing = false;
   CHECK(bumpShadowing(sc, grazing) == 1.0f);
 }
 
