@@ -41,6 +41,11 @@ class Shape {
   // Adds the surfaces to the scene with the given visibility mask; returns the geometry id.
   virtual uint32_t attach(EmbreeScene& scene, uint32_t mask) = 0;
   virtual SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const = 0;
+  // Fills dpdu, dpdv, dndu, dndv of a hit that surfaceHit left without them. Shapes for
+  // which they cost as much as the rest of the hit (triangle meshes) compute them here,
+  // only when a scene reads them (shadeHit, when the analysis runs ray differentials);
+  // the others fill them in surfaceHit and leave this empty.
+  virtual void addDerivatives(const RayHit&, SurfaceHit&) const {}
 
   virtual float area() const = 0;
   // Uniform by area: pdf 1 / area(). u in [0,1)^2, uPick in [0,1) picks a primitive.

@@ -89,13 +89,19 @@ SurfaceHit TriangleMesh::surfaceHit(const Ray&, const RayHit& hit) const {
   } else {
     s.uv = {b1, b2};
   }
-  derivatives(hit.primId, ns, len > 0 && dot(ns, s.ng) < 0, s);
   s.objectP = objectPositions_.empty() ? s.p
                                        : objectPositions_[tri[0]] * b0 + objectPositions_[tri[1]] * b1 +
                                              objectPositions_[tri[2]] * b2;
   s.primId = hit.primId;
   s.barycentric = {b1, b2};
   return s;
+}
+
+void TriangleMesh::addDerivatives(const RayHit& hit, SurfaceHit& s) const {
+  const uint32_t* tri = triangle(hit.primId);
+  float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
+  Vec3f ns = normals_[tri[0]] * b0 + normals_[tri[1]] * b1 + normals_[tri[2]] * b2;
+  derivatives(hit.primId, ns, length(ns) > 0 && dot(ns, s.ng) < 0, s);
 }
 
 // The tangents of the triangle's (u, v) and the derivatives of the unit shading normal.

@@ -17,6 +17,7 @@ class TriangleMesh : public Shape {
 
   uint32_t attach(EmbreeScene& scene, uint32_t mask) override;
   SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const override;
+  void addDerivatives(const RayHit& hit, SurfaceHit& s) const override;
   float area() const override { return totalArea_; }
   SurfaceSample sampleArea(Vec2f u, float uPick) const override;
   const TriangleMesh* triangleMesh() const override { return this; }

@@ -48,12 +48,12 @@ void computeFootprint(const SurfaceHit& hit, const RayDifferential& differential
 
 ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& differential,
                    const RayHit& rh) {
-  ShadedHit s;
-  s.object = &scene.objects[rh.geomId];
-  const SceneObject& object = *s.object;
+  const SceneObject& object = scene.objects[rh.geomId];
+  ShadedHit s{&object, object.shape->surfaceHit(ray, rh)};  // the hit built in place
   const Material& m = *object.material;
   SurfaceHit& hit = s.hit;
-  hit = object.shape->surfaceHit(ray, rh);
+  // Footprints and bump read the tangents; only then do meshes compute them.
+  if (scene.effects.rayDifferentials) object.shape->addDerivatives(rh, hit);
 
   Vec3f wo = -normalize(ray.direction);
   bool frontFace = dot(hit.ng, wo) > 0;
@@ -62,8 +62,17 @@ ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& di
   Vec3f outward = flat ? hit.ng : hit.ns;
 
   TextureQuery& q = s.sc.texture;
-  q = pointQuery(object, hit, outward);
-  if (scene.effects.rayDifferentials) computeFootprint(hit, differential, q);
+  fillPointQuery(object, hit, outward, q);
+  if (scene.effects.rayDifferentials) {
+    computeFootprint(hit, differential, q);
+    // Flat-shaded meshes have a constant normal per face; flat analytic shapes shade
+    // with ng, whose derivatives dn/du, dn/dv are.
+    if (!flat || !object.shape->triangleMesh()) {
+      float sign = dot(outward, ng) < 0 ? -1.0f : 1.0f;
+      s.dndx = (hit.dndu * q.dudx + hit.dndv * q.dvdx) * sign;
+      s.dndy = (hit.dndu * q.dudy + hit.dndv * q.dvdy) * sign;
+    }
+  }
 
   Vec3f ns = outward;
   bool bumped = m.normalPerturbation.enabled() && scene.effects.bump;
@@ -71,13 +80,6 @@ ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& di
   ns = faceForward(ns, ng);
   if (bumped) ns = keepReflectionAbove(ns, ng, wo);
 
-  // Flat-shaded meshes have a constant normal per face; flat analytic shapes shade
-  // with ng, whose derivatives dn/du, dn/dv are.
-  float sign = dot(outward, ng) < 0 ? -1.0f : 1.0f;
-  if (!flat || !object.shape->triangleMesh()) {
-    s.dndx = (hit.dndu * q.dudx + hit.dndv * q.dvdx) * sign;
-    s.dndy = (hit.dndu * q.dudy + hit.dndv * q.dvdy) * sign;
-  }
   s.sc.p = hit.p;
   s.sc.n = ns;
   s.sc.ng = ng;

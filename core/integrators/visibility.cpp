@@ -20,8 +20,7 @@ uint32_t floatBits(float f) {
 
 }  // namespace
 
-TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit, const Vec3f& n) {
-  TextureQuery q;
+void fillPointQuery(const SceneObject& object, const SurfaceHit& hit, const Vec3f& n, TextureQuery& q) {
   q.p = hit.p;
   q.objectP = hit.objectP;
   q.uv = hit.uv;
@@ -34,11 +33,12 @@ TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit, const 
     Vec3f on = object.normalToObject(n);
     if (lengthSquared(on) > 0) q.objectN = normalize(on);
   }
-  return q;
 }
 
 TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit) {
-  return pointQuery(object, hit, object.shading == ShadingMode::Flat ? hit.ng : hit.ns);
+  TextureQuery q;
+  fillPointQuery(object, hit, object.shading == ShadingMode::Flat ? hit.ng : hit.ns, q);
+  return q;
 }
 
 bool cutsOut(const SceneObject& object, const SurfaceHit& hit) {
@@ -54,9 +54,8 @@ bool cutsOut(const SceneObject& object, const SurfaceHit& hit) {
   return u >= a;
 }
 
-bool intersectSurface(const Scene& scene, Ray& ray, RayHit& rh) {
-  if (!scene.accelerator->intersect(ray, rh)) return false;
-  if (!scene.effects.alphaCutouts) return true;
+// rh holds the closest hit along ray; skips the cut-out ones.
+bool continuePastCutouts(const Scene& scene, Ray& ray, RayHit& rh) {
   for (int crossed = 0; crossed < kMaxCutouts; ++crossed) {
     const SceneObject& object = scene.objects[rh.geomId];
     if (!object.material->alpha.enabled()) return true;

@@ -12,7 +12,7 @@ namespace lancer {
 // and for transparency along shadow rays; shadeHit adds the footprint). n: the outward
 // shading normal the object shades with (hit.ns, or hit.ng when flat).
 TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit);
-TextureQuery pointQuery(const SceneObject& object, const SurfaceHit& hit, const Vec3f& n);
+void fillPointQuery(const SceneObject& object, const SurfaceHit& hit, const Vec3f& n, TextureQuery& q);
 
 // Whether the surface point `hit` of `object` is cut out.
 bool cutsOut(const SceneObject& object, const SurfaceHit& hit);
@@ -20,6 +20,11 @@ bool cutsOut(const SceneObject& object, const SurfaceHit& hit);
 // The closest hit along ray that is not cut out. When cut-outs are skipped, ray is moved
 // to start past the last one (same direction and end), so that surfaceHit(ray, rh)
 // holds for the returned hit.
-bool intersectSurface(const Scene& scene, Ray& ray, RayHit& rh);
+// (Inline: every camera and secondary ray passes here, and most scenes have no cut-outs.)
+bool continuePastCutouts(const Scene& scene, Ray& ray, RayHit& rh);
+inline bool intersectSurface(const Scene& scene, Ray& ray, RayHit& rh) {
+  if (!scene.accelerator->intersect(ray, rh)) return false;
+  return !scene.effects.alphaCutouts || continuePastCutouts(scene, ray, rh);
+}
 
 }  // namespace lancer

@@ -37,6 +37,7 @@ Hit trace(const EmbreeScene& embree, ShapeOf shapeOf, Vec3f o, Vec3f d, float tM
   h.hit = true;
   h.t = rh.t;
   h.s = shapeOf(rh.geomId).surfaceHit(r, rh);
+  shapeOf(rh.geomId).addDerivatives(rh, h.s);
   return h;
 }
 
