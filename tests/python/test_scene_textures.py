@@ -1,5 +1,6 @@
-"""scenes/textures.json (a marble and a wood vase after the seed's Figure 3.6-4, a
-bump-mapped sphere and an image-mapped poster) against a stored reference, part by part.
+"""scenes/textures.json (marble, wood and striped vases after the seed's Figure 3.6-4, the
+last with the seed's regular pattern T(x,y,z), a bump-mapped sphere and an image-mapped
+poster) against a stored reference, part by part.
 
 The reference: tests/reference/textures_144x96.npy holds R, G, B (float32, 96 x 144 x 3)
 of the scene rendered at 144 x 96 with its default 16 spp; textures_144x96.exr is the same
@@ -37,6 +38,7 @@ WINDOWS = {
     "wood vase": (98, 118, 26, 62),
     "bumpy sphere": (60, 84, 52, 72),
     "poster": (54, 90, 8, 42),
+    "striped vase": (120, 129, 38, 60),
 }
 # A small change of each part's texture: its window must leave the tolerance.
 CONTROLS = {
@@ -44,6 +46,7 @@ CONTROLS = {
     "wood vase": "textures.wood.rings=9.5",
     "bumpy sphere": "materials.bumpy.bump.scale=0.03",
     "poster": "textures.poster.colorspace=raw",
+    "striped vase": "textures.stripes.a=3.3",
 }
 
 
@@ -60,7 +63,7 @@ def rendered():
 def test_scene_uses_every_texture_feature(rendered):
     report = rendered.report
     plugins = {p["name"]: set(p["types"]) for p in report["plugins"]}
-    assert plugins.get("textures") == {"marble", "wood", "fbm", "image", "checker"}, report["plugins"]
+    assert plugins.get("textures") == {"marble", "wood", "regular", "fbm", "image", "checker"}, report["plugins"]
     assert effect(report, "bump_mapping")["runs"]
     assert effect(report, "ray_differentials")["runs"]
     assert effect(report, "textures")["runs"]
