@@ -297,3 +297,39 @@ def test_gouraud_with_bump_is_lit_per_hit_and_says_so():
     assert any("lights it per hit" in note for note in img.report["notes"]), img.report["notes"]
     flat = render(waves_scene([0, -1, 0], bump=False))
     assert np.max(np.abs(np.asarray(img) - np.asarray(flat))) > 1e-2  # the bump shows
+
+
+@pytest.mark.parametrize("bounce", ["mirror", "glass"])
+def test_footprints_follow_mirror_and_refraction_bounces(tmp_path, bounce):
+    """The receding checker seen only through a mirror floor (reflected onto a ceiling at
+    y = 2) or a glass floor (ior 1.5, refracted onto a plane at y = -2); camera rays do not
+    see the textured plane. The bounced rays carry the differentials on, so 1-spp trilinear
+    lookups stay close to the converged image, as in the direct view; bilinear lookups
+    (the finest level: what trilinear would read without a footprint) alias."""
+    import lancer
+    n = 64
+    y, x = np.mgrid[0:n, 0:n]
+    checker = (((x // 4) + (y // 4)) % 2).astype(np.float32) * 0.8 + 0.1
+    lancer.write_image(np.repeat(checker[..., None], 3, axis=2), tmp_path / "checker.exr")
+
+    def scene(filt, spp):
+        s = receding_scene(tmp_path / "checker.exr", filt, spp)
+        s["materials"]["floor"] = ({"type": "phong", "kd": 0, "kr": 1} if bounce == "mirror"
+                                   else {"type": "phong", "kd": 0, "kt": 1, "ior": 1.5})
+        height = 2 if bounce == "mirror" else -2
+        textured = ({"corner": [-100, height, 0], "edge_u": [0, 0, -200], "edge_v": [200, 0, 0]} if bounce == "mirror"
+                    else {"corner": [-100, height, 0], "edge_u": [200, 0, 0], "edge_v": [0, 0, -200]})
+        s["objects"] = [
+            {"type": "quad", "material": "floor", "corner": [-100, 0, 0], "edge_u": [200, 0, 0],
+             "edge_v": [0, 0, -200]},
+            dict(textured, type="quad", material="m", visible_to_camera=False),
+        ]
+        return s
+
+    reference = np.asarray(render(scene("closest", 256), spp=256))
+    errors = {f: float(np.sqrt(np.mean((np.asarray(render(scene(f, 1), spp=1)) - reference) ** 2)))
+              for f in ("closest", "bilinear", "trilinear")}
+    print(f"checker seen only through a {bounce}, RMSE at 1 spp against 256 spp point sampling:",
+          ", ".join(f"{k} {v:.4f}" for k, v in errors.items()))
+    assert errors["trilinear"] < 0.5 * errors["bilinear"]
+    assert errors["trilinear"] < 0.5 * errors["closest"]
