@@ -50,6 +50,7 @@ RenderResult render(const Scene& scene, const RenderOptions& options, RenderCont
         if (control.cancel.load(std::memory_order_relaxed)) return;
         int tx = x0 + (tile % tilesX) * kTile, ty = y0 + (tile / tilesX) * kTile;
         int txEnd = std::min(tx + kTile, x1), tyEnd = std::min(ty + kTile, y1);
+        RayDifferential differential;  // stays invalid unless the analysis asks for differentials
         for (int y = ty; y < tyEnd; ++y)
           for (int x = tx; x < txEnd; ++x) {
             uint64_t pixelIndex = uint64_t(y) * fs.width + x;
@@ -58,7 +59,6 @@ RenderResult render(const Scene& scene, const RenderOptions& options, RenderCont
               Vec2f offset = fs.jitter ? sampleFilter(fs.filter, samples) : Vec2f(0, 0);
               Vec2f lens = samples.next2D();
               Ray ray = camera.generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
-              RayDifferential differential;
               if (scene.effects.rayDifferentials)
                 differential = camera.generateDifferential({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens, ray,
                                                            differentialScale);
