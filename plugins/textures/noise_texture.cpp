@@ -18,24 +18,15 @@ namespace lancer::textures {
 
 namespace {
 
-class NoiseTexture final : public Texture {
+class NoiseTexture final : public TwoColorSolid {
  public:
-  explicit NoiseTexture(const Params& p)
-      : space_(p), color1_(p.color("color1", Color(0.f))), color2_(p.color("color2", Color(1.f))) {}
+  explicit NoiseTexture(const Params& p) : TwoColorSolid(p) {}
 
-  Color evaluate(const TextureQuery& q) const override {
-    return blendColors(color1_, color2_, evaluateScalar(q));
-  }
   float evaluateScalar(const TextureQuery& q) const override {
     float a = noise::octaveWeight(1, space_.footprint(q));
     return a > 0 ? 0.5f + 0.5f * a * noise::perlin(space_.point(q)) : 0.5f;
   }
-  Color maxValue() const override { return max(color1_, color2_); }
   bool usesFootprint() const override { return true; }  // octaves fade under the footprint
-
- private:
-  SolidSpace space_;
-  Color color1_, color2_;
 };
 
 }  // namespace

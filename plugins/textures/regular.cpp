@@ -30,23 +30,18 @@ namespace lancer::textures {
 
 namespace {
 
-class RegularTexture final : public Texture {
+class RegularTexture final : public TwoColorSolid {
  public:
   explicit RegularTexture(const Params& p)
-      : space_(p),
+      : TwoColorSolid(p),
         fact_(float(p.number("fact", 1.0))),
         a_(float(p.number("a", 4.0))),
         b_(float(p.number("b", 1.0))),
         c_(float(p.number("c", 1.0))),
-        d_(float(p.number("d", 1.0))),
-        color1_(p.color("color1", Color(0.f))),
-        color2_(p.color("color2", Color(1.f))) {
+        d_(float(p.number("d", 1.0))) {
     if (fact_ == 0) p.fail("fact", "expected a non-zero number, got 0");
   }
 
-  Color evaluate(const TextureQuery& q) const override {
-    return blendColors(color1_, color2_, evaluateScalar(q));
-  }
   float evaluateScalar(const TextureQuery& q) const override {
     Vec3f P = space_.point(q);
     const float twoPi = 2 * float(M_PI);
@@ -55,12 +50,9 @@ class RegularTexture final : public Texture {
         std::sin(twoPi * (a_ * P.x + b_ / 10 * (c_ * noise::perlin(P) + 1 + std::cos(twoPi * d_ * P.y))));
     return 0.5f + 0.5f * T / fact_;
   }
-  Color maxValue() const override { return max(color1_, color2_); }
 
  private:
-  SolidSpace space_;
   float fact_, a_, b_, c_, d_;
-  Color color1_, color2_;
 };
 
 }  // namespace

@@ -98,4 +98,7 @@ int readAxis(const Params& p, const char* fallback) {
   return a[0] - 'x';
 }
 
+TwoColorSolid::TwoColorSolid(const Params& p)
+    : space_(p), color1_(p.color("color1", Color(0.f))), color2_(p.color("color2", Color(1.f))) {}
+
 }  // namespace lancer::textures

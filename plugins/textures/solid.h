@@ -67,4 +67,20 @@ inline Color blendColors(const Color& a, const Color& b, float t) {
   return a * (1 - t) + b * t;
 }
 
+// A solid texture whose colour blends two colours by its scalar t in [0, 1] (noise, fbm,
+// turbulence, regular). Reads SolidSpace's keys, "color1" (default 0, at t = 0) and
+// "color2" (default 1, at t = 1); subclasses give evaluateScalar().
+class TwoColorSolid : public Texture {
+ public:
+  explicit TwoColorSolid(const Params& p);
+  Color evaluate(const TextureQuery& q) const override { return blendColors(color1_, color2_, evaluateScalar(q)); }
+  Color maxValue() const override { return max(color1_, color2_); }
+
+ protected:
+  SolidSpace space_;
+
+ private:
+  Color color1_, color2_;
+};
+
 }  // namespace lancer::textures

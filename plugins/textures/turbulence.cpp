@@ -23,27 +23,17 @@ namespace lancer::textures {
 
 namespace {
 
-class TurbulenceTexture final : public Texture {
+class TurbulenceTexture final : public TwoColorSolid {
  public:
-  explicit TurbulenceTexture(const Params& p)
-      : space_(p),
-        fractal_(p),
-        color1_(p.color("color1", Color(0.f))),
-        color2_(p.color("color2", Color(1.f))) {}
+  explicit TurbulenceTexture(const Params& p) : TwoColorSolid(p), fractal_(p) {}
 
-  Color evaluate(const TextureQuery& q) const override {
-    return blendColors(color1_, color2_, evaluateScalar(q));
-  }
   float evaluateScalar(const TextureQuery& q) const override {
     return fractal_.turbulence(space_.point(q), space_.footprint(q));
   }
-  Color maxValue() const override { return max(color1_, color2_); }
   bool usesFootprint() const override { return true; }  // octaves fade under the footprint
 
  private:
-  SolidSpace space_;
   Fractal fractal_;
-  Color color1_, color2_;
 };
 
 }  // namespace
