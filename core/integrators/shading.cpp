@@ -117,18 +117,14 @@ float bumpShadowing(const ShadingContext& sc, const Vec3f& wi) {
   return -g * g * g + g * g + g;
 }
 
-RayDifferential reflectDifferential(const ShadedHit& s, const RayDifferential& in, const Vec3f& wi) {
+namespace {
+
+// The differential of a bounce at s: origins moved by the footprint, directions from
+// `direction(neighbour's incoming direction, dn/dx or dn/dy)`.
+template <typename Direction>
+RayDifferential bounced(const ShadedHit& s, const RayDifferential& in, Direction direction) {
   RayDifferential out;
   const TextureQuery& q = s.sc.texture;
-  if (!in.valid || !q.hasFootprint()) return out;
-  const Vec3f& n = s.sc.n;
-  const Vec3f& wo = s.sc.wo;
-  // wi = 2 (wo.n) n - wo, differentiated along the footprint.
-  auto direction = [&](const Vec3f& neighbourDir, const Vec3f& dndx) {
-    Vec3f dwo = -neighbourDir - wo;
-    float dcos = dot(dwo, n) + dot(wo, dndx);
-    return normalize(wi - dwo + (dndx * dot(wo, n) + n * dcos) * 2.0f);
-  };
   out.xOrigin = s.hit.p + q.dpdx;
   out.yOrigin = s.hit.p + q.dpdy;
   out.xDirection = direction(in.xDirection, s.dndx);
@@ -137,30 +133,36 @@ RayDifferential reflectDifferential(const ShadedHit& s, const RayDifferential& i
   return out;
 }
 
+}  // namespace
+
+RayDifferential reflectDifferential(const ShadedHit& s, const RayDifferential& in, const Vec3f& wi) {
+  if (!in.valid || !s.sc.texture.hasFootprint()) return RayDifferential();
+  const Vec3f& n = s.sc.n;
+  const Vec3f& wo = s.sc.wo;
+  // wi = 2 (wo.n) n - wo, differentiated along the footprint.
+  return bounced(s, in, [&](const Vec3f& neighbourDir, const Vec3f& dndx) {
+    Vec3f dwo = -neighbourDir - wo;
+    float dcos = dot(dwo, n) + dot(wo, dndx);
+    return normalize(wi - dwo + (dndx * dot(wo, n) + n * dcos) * 2.0f);
+  });
+}
+
 RayDifferential refractDifferential(const ShadedHit& s, const RayDifferential& in, const Vec3f& wi,
                                     float eta) {
-  RayDifferential out;
-  const TextureQuery& q = s.sc.texture;
-  if (!in.valid || !q.hasFootprint()) return out;
+  if (!in.valid || !s.sc.texture.hasFootprint()) return RayDifferential();
   const Vec3f& n = s.sc.n;
   const Vec3f& wo = s.sc.wo;
   // wi = -eta wo + mu n with mu = eta cos_i - cos_t, cos_i = wo.n, cos_t = |wi.n|, and
   // cos_t^2 = 1 - eta^2 (1 - cos_i^2), so d mu = (eta - eta^2 cos_i / cos_t) d cos_i.
   float cosI = dot(wo, n), cosT = std::abs(dot(wi, n));
-  if (!(cosT > 0)) return out;
+  if (!(cosT > 0)) return RayDifferential();
   float mu = eta * cosI - cosT;
-  auto direction = [&](const Vec3f& neighbourDir, const Vec3f& dndx) {
+  return bounced(s, in, [&](const Vec3f& neighbourDir, const Vec3f& dndx) {
     Vec3f dwo = -neighbourDir - wo;
     float dcos = dot(dwo, n) + dot(wo, dndx);
     float dmu = (eta - eta * eta * cosI / cosT) * dcos;
     return normalize(wi - dwo * eta + dndx * mu + n * dmu);
-  };
-  out.xOrigin = s.hit.p + q.dpdx;
-  out.yOrigin = s.hit.p + q.dpdy;
-  out.xDirection = direction(in.xDirection, s.dndx);
-  out.yDirection = direction(in.yDirection, s.dndy);
-  out.valid = isFinite(out.xDirection) && isFinite(out.yDirection);
-  return out;
+  });
 }
 
 }  // namespace lancer

@@ -43,14 +43,16 @@ Vec3f blinnPerturbedNormal(const Vec3f& dpdu, const Vec3f& dpdv, const Vec3f& n,
   return n * length(N) + D * side;
 }
 
-void heightDerivatives(const Texture& texture, float scale, const TextureQuery& q, float& dFdu, float& dFdv) {
+namespace {
+
+// heightDerivatives along the given tangents (the shape's, or the frame standing in).
+void heightDerivativesAlong(const Texture& texture, float scale, const TextureQuery& q, const Vec3f& dpdu,
+                            const Vec3f& dpdv, float& dFdu, float& dFdv) {
   if (texture.scalarDerivatives(q, dFdu, dFdv)) {
     dFdu *= scale;
     dFdv *= scale;
     return;
   }
-  Vec3f dpdu, dpdv;
-  tangents(q, q.n, dpdu, dpdv);
   // The step: half the pixel footprint in each parameter (the height varies below that
   // scale only as much as the filtered lookup lets it), a fixed small step without one.
   float du = 0.5f * (std::abs(q.dudx) + std::abs(q.dudy));
@@ -67,13 +69,21 @@ void heightDerivatives(const Texture& texture, float scale, const TextureQuery& 
   dFdv = scale * (vPlus - vMinus) / (2 * dv);
 }
 
+}  // namespace
+
+void heightDerivatives(const Texture& texture, float scale, const TextureQuery& q, float& dFdu, float& dFdv) {
+  Vec3f dpdu, dpdv;
+  tangents(q, q.n, dpdu, dpdv);
+  heightDerivativesAlong(texture, scale, q, dpdu, dpdv, dFdu, dFdv);
+}
+
 Vec3f NormalPerturbation::apply(const TextureQuery& q, const Vec3f& n) const {
   Vec3f dpdu, dpdv;
   tangents(q, n, dpdu, dpdv);
   Vec3f m;
   if (kind == Kind::Height) {
     float dFdu, dFdv;
-    heightDerivatives(*texture, scale, q, dFdu, dFdv);
+    heightDerivativesAlong(*texture, scale, q, dpdu, dpdv, dFdu, dFdv);
     // The shading normal may differ from the direction of P'_u x P'_v (interpolated
     // normals): it is the one perturbed, with the tangent plane's |N|.
     m = blinnPerturbedNormal(dpdu, dpdv, n, dFdu, dFdv);
