@@ -9,7 +9,7 @@
 namespace lancer {
 
 bool Material::usesTextures() const {
-  return kr.texture || kt.texture || transparency.texture || alpha.texture || normalPerturbation.enabled();
+  return kr.texture || kt.texture || transparency.texture || alpha.input.texture || normalPerturbation.enabled();
 }
 
 Color Material::eval(const ShadingContext& sc, const Vec3f& wi) const {
@@ -65,16 +65,9 @@ void Material::readSurfaceCommon(const Params& params, BuildContext& context) {
   emission = params.color("emission", Color(0.f));
   twoSided = params.boolean("two_sided", false);
   normalPerturbation = readNormalPerturbation(params, context);
-  if (params.has("alpha")) {
-    if (auto texture = params.textureReference("alpha")) {
-      alpha.texture = context.texture(params, "alpha", *texture);
-      alpha.textureName = *texture;
-    } else {
-      alpha.value = float(params.nonNegative("alpha"));
-      if (alpha.value > 1)
-        params.fail("alpha", "expected a number in [0, 1], got " + describeJson(params.raw("alpha")));
-    }
-  }
+  alpha.input = readScalarInput(params, "alpha", 1.0, false, context);
+  if (!alpha.input.texture && alpha.input.value > 1)
+    params.fail("alpha", "expected a number in [0, 1], got " + describeJson(params.raw("alpha")));
   if (alpha.enabled() && !isBlack(emission))
     params.fail("alpha",
                 "an emitting material cannot have alpha (its light would still shine from the holes)");

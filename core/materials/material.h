@@ -69,13 +69,11 @@ struct Transparency {
 // secondary and shadow rays alike; between 0 and 1 a surface point is kept with that
 // probability (see cutsOut in core/integrators/visibility.h). A constant or a texture.
 struct Opacity {
-  float value = 1;
-  const Texture* texture = nullptr;
-  std::string textureName;
+  ScalarInput input{1.0f};  // a texture is read through evaluateAlpha, not evaluateScalar
 
-  bool enabled() const { return texture || value < 1; }
+  bool enabled() const { return input.texture || input.value < 1; }
   float at(const TextureQuery& q) const {
-    return texture ? std::clamp(texture->evaluateAlpha(q), 0.0f, 1.0f) : value;
+    return input.texture ? std::clamp(input.texture->evaluateAlpha(q), 0.0f, 1.0f) : input.value;
   }
 };
 

@@ -32,27 +32,33 @@ const Texture* BuildContext::texture(const Params& params, const std::string& ke
   return it->second;
 }
 
+namespace {
+
+// When params[key] is {"texture": NAME}: the texture, with its name in `name`; else null.
+const Texture* textureReference(const Params& params, const std::string& key, BuildContext& context,
+                                std::string& name) {
+  auto reference = params.textureReference(key);
+  if (!reference) return nullptr;
+  name = *reference;
+  return context.texture(params, key, name);
+}
+
+}  // namespace
+
 ColorInput readColorInput(const Params& params, const std::string& key, const Color& fallback,
                           BuildContext& context) {
   ColorInput input;
-  if (auto name = params.textureReference(key)) {
-    input.texture = context.texture(params, key, *name);
-    input.textureName = *name;
-    return input;
-  }
-  input.value = params.color(key, fallback);
+  input.texture = textureReference(params, key, context, input.textureName);
+  if (!input.texture) input.value = params.color(key, fallback);
   return input;
 }
 
 ScalarInput readScalarInput(const Params& params, const std::string& key, double fallback, bool positive,
                             BuildContext& context) {
   ScalarInput input;
-  if (auto name = params.textureReference(key)) {
-    input.texture = context.texture(params, key, *name);
-    input.textureName = *name;
-    return input;
-  }
-  input.value = float(positive ? params.positive(key, fallback) : params.nonNegative(key, fallback));
+  input.texture = textureReference(params, key, context, input.textureName);
+  if (!input.texture)
+    input.value = float(positive ? params.positive(key, fallback) : params.nonNegative(key, fallback));
   return input;
 }
 
