@@ -24,20 +24,8 @@ namespace {
 constexpr double kR = 1, kr = 0.25;  // the torus defaults
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-struct Built {
-  std::unique_ptr<Shape> shape;
-  std::unique_ptr<EmbreeScene> embree;
-  const Solid& solid() const { return *shape->solid(); }
-};
-
-Built attach(const std::string& object, bool robust = false) {
-  Built b;
-  b.shape = test::build<Shape>(TypeCategory::Shape, Json::parse(object));
-  b.embree = std::make_unique<EmbreeScene>(robust);
-  b.shape->attach(*b.embree, ~0u);
-  b.embree->commit();
-  return b;
-}
+using Built = test::AttachedShape;
+using test::attach;
 
 std::string translated(const std::string& type, Vec3d c, const std::string& extra = "") {
   std::ostringstream s;

@@ -2,6 +2,7 @@
 #pragma once
 #include <memory>
 
+#include "core/geometry/solid.h"
 #include "core/scene/build_context.h"
 #include "core/scene/scene_loader.h"
 
@@ -39,6 +40,22 @@ Hit trace(const EmbreeScene& embree, ShapeOf shapeOf, Vec3f o, Vec3f d, float tM
   h.s = shapeOf(rh.geomId).surfaceHit(r, rh);
   shapeOf(rh.geomId).addDerivatives(rh, h.s);
   return h;
+}
+
+// One shape built from a dict, alone in its own committed Embree scene.
+struct AttachedShape {
+  std::unique_ptr<Shape> shape;
+  std::unique_ptr<EmbreeScene> embree;
+  const Solid& solid() const { return *shape->solid(); }
+};
+
+inline AttachedShape attach(const std::string& object, bool robust = false) {
+  AttachedShape b;
+  b.shape = build<Shape>(TypeCategory::Shape, Json::parse(object));
+  b.embree = std::make_unique<EmbreeScene>(robust);
+  b.shape->attach(*b.embree, ~0u);
+  b.embree->commit();
+  return b;
 }
 
 inline std::unique_ptr<Scene> scene(const char* text) {

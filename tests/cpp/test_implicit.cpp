@@ -19,19 +19,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-struct Built {
-  std::unique_ptr<Shape> shape;
-  std::unique_ptr<EmbreeScene> embree;
-};
-
-Built attach(const std::string& object) {
-  Built b;
-  b.shape = test::build<Shape>(TypeCategory::Shape, Json::parse(object));
-  b.embree = std::make_unique<EmbreeScene>();
-  b.shape->attach(*b.embree, ~0u);
-  b.embree->commit();
-  return b;
-}
+using Built = test::AttachedShape;
+using test::attach;
 
 std::string expression(const std::string& e, double half, const std::string& extra = "") {
   std::ostringstream s;

@@ -21,19 +21,8 @@ using namespace lancer;
 
 namespace {
 
-struct Built {
-  std::unique_ptr<Shape> shape;
-  std::unique_ptr<EmbreeScene> embree;
-};
-
-Built attach(const std::string& object) {
-  Built b;
-  b.shape = test::build<Shape>(TypeCategory::Shape, Json::parse(object));
-  b.embree = std::make_unique<EmbreeScene>();
-  b.shape->attach(*b.embree, ~0u);
-  b.embree->commit();
-  return b;
-}
+using Built = test::AttachedShape;
+using test::attach;
 
 test::Hit trace(const Built& b, const Vec3d& o, const Vec3d& d) {
   return test::trace(
