@@ -16,14 +16,12 @@ Tolerance: the same build reproduces the reference bit for bit. RMSE 2e-3 and ma
 0.15 per window leave room for other compilers and Embree versions (a sample flipped
 across a silhouette or a vein changes its pixel by up to 1/16 of the local contrast).
 """
-import pathlib
 
 import numpy as np
 import pytest
 
-import lancer
 from render_helpers import REPO, effect, render
-from reference_images import load_reference, main, max_abs, rmse
+from reference_images import load_reference, main, max_abs, regenerate_reference, rmse
 
 SCENE = REPO / "scenes" / "textures.json"
 REFERENCE_NPY = REPO / "tests" / "reference" / "textures_144x96.npy"
@@ -94,15 +92,7 @@ def test_reference_exr_is_present():
 
 
 def regenerate():
-    REFERENCE_NPY.parent.mkdir(parents=True, exist_ok=True)
-    scene = lancer.load(SCENE, overrides=SETTINGS)
-    img = scene.render()
-    scene.write(REFERENCE_EXR)
-    np.save(REFERENCE_NPY, np.asarray(img, np.float32))
-    for stray in (pathlib.Path(str(REFERENCE_EXR) + ".report.json"), REFERENCE_EXR.with_suffix(".report.json")):
-        if stray.exists():
-            stray.unlink()
-    print(f"wrote {REFERENCE_EXR} and {REFERENCE_NPY}")
+    regenerate_reference(SCENE.relative_to(REPO), REFERENCE_EXR, REFERENCE_NPY, 16, SETTINGS, (96, 144, 3))
 
 
 if __name__ == "__main__":
