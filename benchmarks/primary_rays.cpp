@@ -56,7 +56,7 @@
 #include "core/integrators/integrator.h"
 #include "core/render/renderer.h"
 #include "core/sampling/sample_stream.h"
-#include "core/scene/scene_loader.h"
+#include "core/loader/scene_loader.h"
 
 // Under `valgrind --tool=callgrind --instr-atstart=no` only the timed kernels are
 // instrumented (scene generation, the BVH build and the warm-ups run uninstrumented).
@@ -334,9 +334,10 @@ double stageSurfaceHit(const lancer::Scene& scene, int threads, std::vector<Bare
 }
 // stage 3: + the rest of the "aov" integrator (shading frame, material->diffuse, depth),
 //          i.e. Integrator::trace itself, called as the renderer calls it.
-double stageTrace(const lancer::Scene& scene, int threads, std::vector<BareHit>& hits) {
+double stageTrace(const lancer::RenderScene& scene, int threads, std::vector<BareHit>& hits) {
   int width = scene.film.width;
-  const lancer::Integrator& integrator = *scene.integrator;
+  lancer::Integrator& integrator = *scene.integrator;
+  integrator.prepare(scene);  // as render() does before its tiles
   return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext&, lancer::RayCounters& counters) {
     lancer::SampleStream samples = pixelStream(scene, x, y);
     lancer::Ray ray = cameraRay(scene, x, y, samples);
@@ -391,7 +392,7 @@ int main(int argc, char** argv) try {
       {"materials", {{"clay", {{"type", "phong"}, {"kd", {0.7, 0.6, 0.5}}, {"ks", 0.0}}}}},
       {"objects", {{{"type", "mesh"}, {"name", "bumpy sphere"}, {"file", plyPath}, {"material", "clay"}}}}};
   t0 = Clock::now();
-  std::unique_ptr<lancer::Scene> scene;
+  std::unique_ptr<lancer::RenderScene> scene;
   try {
     scene = lancer::loadSceneJson(json, "<primary_rays>", "/tmp");
   } catch (...) {

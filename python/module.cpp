@@ -17,7 +17,7 @@
 #include "core/render/output.h"
 #include "core/render/report.h"
 #include "core/render/renderer.h"
-#include "core/scene/scene_loader.h"
+#include "core/loader/scene_loader.h"
 
 namespace py = pybind11;
 using namespace lancer;
@@ -25,7 +25,7 @@ using namespace lancer;
 namespace {
 
 struct PyScene {
-  std::shared_ptr<Scene> scene;
+  std::shared_ptr<RenderScene> scene;
   std::shared_ptr<RenderResult> last;
 };
 
@@ -35,7 +35,7 @@ py::dict renderScene(PyScene& self, int spp, int threads, py::object progress) {
   std::exception_ptr failure;
   std::unique_ptr<RenderResult> result;
   std::atomic<bool> finished{false};
-  std::shared_ptr<Scene> scene = self.scene;
+  std::shared_ptr<RenderScene> scene = self.scene;
   {
     py::gil_scoped_release release;
     std::thread worker([&] {
@@ -112,11 +112,11 @@ PYBIND11_MODULE(_lancer, m) {
       .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; });
 
   m.def("load_file", [](const std::string& path, const std::vector<std::string>& overrides) {
-    return PyScene{std::shared_ptr<Scene>(loadSceneFile(path, overrides)), nullptr};
+    return PyScene{std::shared_ptr<RenderScene>(loadSceneFile(path, overrides)), nullptr};
   }, py::arg("path"), py::arg("overrides") = std::vector<std::string>{});
   m.def("load_json", [](const std::string& text, const std::string& name, const std::string& baseDir,
                         const std::vector<std::string>& overrides) {
-    return PyScene{std::shared_ptr<Scene>(loadSceneJson(parseJsonText(text, name), name, baseDir, overrides)), nullptr};
+    return PyScene{std::shared_ptr<RenderScene>(loadSceneJson(parseJsonText(text, name), name, baseDir, overrides)), nullptr};
   }, py::arg("text"), py::arg("name"), py::arg("base_dir"), py::arg("overrides") = std::vector<std::string>{});
   m.def("bench_accuracy", [](const std::string& path, const std::vector<std::string>& integrators,
                              const std::vector<int>& spp, const std::vector<int>& maxDepth,

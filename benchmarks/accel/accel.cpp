@@ -50,8 +50,8 @@
 #include "core/error.h"
 #include "core/geometry/triangle_mesh.h"
 #include "core/plugin/plugin_loader.h"
-#include "core/scene/build_context.h"
-#include "core/scene/scene_loader.h"
+#include "core/plugin/build_context.h"
+#include "core/loader/scene_loader.h"
 
 namespace {
 
@@ -272,7 +272,7 @@ void writeBinaryPly(const std::string& path, const Mesh& m) {
 
 struct BenchScene {
   std::string name, description;
-  std::unique_ptr<lancer::Scene> scene;
+  std::unique_ptr<lancer::RenderScene> scene;
   size_t primitives = 0;
 };
 

@@ -33,7 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/geometry/triangle_mesh.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace {
 

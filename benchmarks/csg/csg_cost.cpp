@@ -34,8 +34,8 @@
 #include "core/geometry/solid.h"
 #include "core/plugin/plugin_loader.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
-#include "core/scene/scene_loader.h"
+#include "core/plugin/build_context.h"
+#include "core/loader/scene_loader.h"
 
 using namespace lancer;
 
@@ -127,7 +127,7 @@ double best(int runs, const std::function<void()>& f) {
   return b;
 }
 
-std::unique_ptr<Scene> sceneOf(const std::vector<Json>& objects) {
+std::unique_ptr<RenderScene> sceneOf(const std::vector<Json>& objects) {
   Json j = {{"lancer", 1}, {"objects", objects}};
   return loadSceneJson(j, "bench", ".");
 }

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "core/geometry/triangle_mesh.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 #include "plugins/patches/bezier.h"
 #include "plugins/patches/patch_file.h"
 

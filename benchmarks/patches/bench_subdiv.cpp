@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "core/geometry/shape.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 using namespace lancer;
 

@@ -22,7 +22,7 @@
 #include <random>
 #include <vector>
 
-#include "core/scene/scene_loader.h"
+#include "core/loader/scene_loader.h"
 
 namespace {
 

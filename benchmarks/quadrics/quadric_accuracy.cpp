@@ -33,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include "core/scene/scene_loader.h"
+#include "core/loader/scene_loader.h"
 
 namespace {
 

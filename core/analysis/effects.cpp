@@ -1,28 +1,12 @@
 #include "core/analysis/effects.h"
 
-#include "core/integrators/integrator.h"
-#include "core/lights/environment_light.h"
-
 #include <set>
-#include <sstream>
+
+#include "core/integrators/integrator.h"
 
 namespace lancer {
 
 namespace {
-
-std::string quotedList(const std::set<std::string>& names, size_t limit = 4) {
-  std::string out;
-  size_t i = 0;
-  for (const std::string& n : names) {
-    if (i == limit) {
-      out += ", and " + std::to_string(names.size() - limit) + " more";
-      break;
-    }
-    out += (i ? ", '" : "'") + n + "'";
-    ++i;
-  }
-  return out;
-}
 
 std::string lightLabel(const Light& light, size_t index) {
   std::string label = "lights[" + std::to_string(index) + "] (" + light.type;
@@ -30,53 +14,93 @@ std::string lightLabel(const Light& light, size_t index) {
   return label + ")";
 }
 
+std::string quoted(const std::string& name) { return "'" + name + "'"; }
+
+// The entries every report has, in report order, each with its reason when nothing in
+// the scene calls for it. Parts and plugins may declare more.
+void declareReportEntries(EffectsBuilder& b, const Scene& scene, const std::vector<std::string>& gouraudFallback) {
+  for (size_t i = 0; i < scene.lights.size(); ++i) b.declare("shadow_rays " + lightLabel(*scene.lights[i], i), "");
+  b.declare("direct_lighting", "the scene has no lights other than ambient");
+  b.declare("area_light_sampling", "no area lights");
+  b.declare("ambient", "no ambient light");
+  b.declare("refraction", "no material in use has kt > 0");
+  b.declare("reflection", "no material in use has kr > 0 or kt > 0");
+  b.declare("transparency", "no material in use has a transparency");
+  b.declare("transparent_shadows", "no transparent surface");
+  b.declare("textures", "no material in use takes a texture");
+  b.declare("bump_mapping", "no material in use perturbs its normal");
+  b.declare("alpha_cutouts", "no material in use has an alpha");
+  b.declare("ray_differentials", "no texture filters over a pixel footprint and no bump mapping");
+  b.declare("emission", "no emitting surface");
+  b.declare("gouraud_vertex_lighting",
+            gouraudFallback.empty()
+                ? "no mesh asks for shading: gouraud"
+                : quotedList(gouraudFallback) + " have no vertices and fall back to phong");
+  b.declare("environment", "no environment light");
+  b.declare("next_event_estimation", "the integrator does not sample lights (next-event estimation with MIS)");
+  b.declare("indirect_lighting", "the integrator does not follow diffuse and glossy interreflection");
+  b.declare("russian_roulette", "the integrator does not end paths by Russian roulette");
+  b.declare("depth_of_field", "pinhole camera (aperture 0)");
+  b.declare("media", "no medium in the scene");
+  // What the core's shared functions (shadeHit, the cut-out visibility, shadow rays,
+  // the render loop's differentials and lens) do under every integrator.
+  for (const char* e : {"textures", "bump_mapping", "alpha_cutouts", "ray_differentials", "transparent_shadows",
+                        "depth_of_field"})
+    b.handle(e);
+}
+
 }  // namespace
 
-Effects analyseEffects(const Scene& scene) {
-  Effects e;
-  bool lighting = scene.integrator->usesLighting();
-  bool path = scene.integratorSettings.type == "path";
-  bool secondary = lighting && scene.integratorSettings.maxDepth >= 2;
-  std::string depthNote = lighting ? "max_depth " + std::to_string(scene.integratorSettings.maxDepth) +
-                                         " leaves no segment after the camera ray"
-                                   : "the '" + scene.integratorSettings.type + "' integrator traces camera rays only";
-
-  // The materials that objects actually use: a material nobody uses calls for nothing.
+void analyseEffects(Scene& scene, const Integrator& integrator) {
+  const IntegratorSettings& settings = integrator.settings;
+  // Objects first: the gouraud fallback shapes their entry's reason.
   std::set<const Material*> used;
+  std::vector<const Material*> usedInOrder;
+  std::vector<std::string> gouraud, gouraudFallback;
   size_t castingShadows = 0;
-  std::set<std::string> reflective, transmissive, transparent, textured, emissive, gouraud, gouraudFallback;
-  std::set<std::string> bumped, cutout;
   for (const SceneObject& o : scene.objects) {
-    used.insert(o.material);
+    if (used.insert(o.material).second) usedInOrder.push_back(o.material);
     if (o.castsShadows) ++castingShadows;
-    if (o.shading == ShadingMode::Gouraud) (o.shape->triangleMesh() ? gouraud : gouraudFallback).insert(o.name);
-  }
-  for (const Material* m : used) {
-    std::string label = m->name.empty() ? "(unnamed)" : m->name;
-    if (!m->kr.isZero()) reflective.insert(label);
-    if (!m->kt.isZero()) transmissive.insert(label);
-    if (m->transparency.enabled()) transparent.insert(label);
-    if (m->usesTextures()) textured.insert(label);
-    if (!isBlack(m->emission)) emissive.insert(label);
-    if (m->normalPerturbation.enabled()) bumped.insert(label);
-    if (m->alpha.enabled()) cutout.insert(label);
+    if (o.shading == ShadingMode::Gouraud) (o.shape->triangleMesh() ? gouraud : gouraudFallback).push_back(quoted(o.name));
   }
 
-  bool anyDirect = false, anyShadow = false;
-  size_t areaLights = 0;
+  EffectsBuilder b;
+  declareReportEntries(b, scene, gouraudFallback);
+  integrator.declareEffects(b, scene);
+
+  for (const Material* m : usedInOrder) m->declareEffects(b);
+  for (const std::string& name : gouraud) b.request("gouraud_vertex_lighting", "per-vertex lighting for", name);
+  if (!gouraud.empty() && !gouraudFallback.empty())
+    b.request("gouraud_vertex_lighting", "{} have no vertices and fall back to phong", quotedList(gouraudFallback));
+  for (size_t i = 0; i < scene.lights.size(); ++i) scene.lights[i]->declareEffects(b, lightLabel(*scene.lights[i], i));
+  scene.camera->declareEffects(b);
+  for (const auto& pass : scene.passes) pass->declareEffects(b);
+  if (b.requested("textures"))
+    for (const auto& t : scene.textures)
+      if (t->usesFootprint())
+        b.request("ray_differentials", "textures {} filter over the pixel footprint",
+                  quoted(t->name.empty() ? "(unnamed)" : t->name));
+
+  // Shadow rays, per light: the light's shadows key, the objects that cast shadows, and
+  // whether the integrator lights from it at all.
+  bool direct = b.runs("direct_lighting");
+  std::string noDirect = settings.maxDepth < 2 || !integrator.usesLighting()
+                             ? (integrator.usesLighting() ? "max_depth " + std::to_string(settings.maxDepth) +
+                                                                " leaves no segment after the camera ray"
+                                                          : "the '" + settings.type + "' integrator traces camera rays only")
+                             : "the '" + settings.type + "' integrator does no direct lighting";
+  scene.shadowRays.assign(scene.lights.size(), 0);
+  bool anyShadow = false;
   for (size_t i = 0; i < scene.lights.size(); ++i) {
     const Light& light = *scene.lights[i];
     bool runs = false;
     std::string why;
-    bool environment = dynamic_cast<const EnvironmentLight*>(&light) != nullptr;
     if (light.isAmbient()) {
-      why = path ? "under path an ambient light is a constant environment (sampled; camera rays do not see it)"
-                 : "an ambient light is unshadowed by definition";
-      e.ambient = lighting;
-    } else if (environment && !path) {
-      why = "under '" + scene.integratorSettings.type + "' an environment lights only the rays that leave the scene";
-    } else if (!secondary) {
-      why = depthNote + " (no direct lighting)";
+      why = "an ambient light is unshadowed by definition";
+    } else if (light.isEnvironment() && !b.runs("next_event_estimation")) {
+      why = "under '" + settings.type + "' an environment lights only the rays that leave the scene";
+    } else if (!direct && !light.isEnvironment()) {
+      why = noDirect + " (no direct lighting)";
     } else if (!light.shadows) {
       why = "the light has shadows: false";
     } else if (castingShadows == 0) {
@@ -86,106 +110,13 @@ Effects analyseEffects(const Scene& scene) {
       why = "shadows: true and " + std::to_string(castingShadows) + " object(s) cast shadows";
       if (light.isArea()) why += "; " + std::to_string(light.sampleCount()) + " sample(s) per shading point";
     }
-    if (!light.isAmbient() && secondary && (path || !environment)) anyDirect = true;
-    if (light.isArea()) ++areaLights;
-    e.shadowRays.push_back(runs);
+    scene.shadowRays[i] = runs;
     anyShadow = anyShadow || runs;
-    e.list.push_back({"shadow_rays " + lightLabel(light, i), runs, why});
+    b.decide("shadow_rays " + lightLabel(light, i), runs, why);
   }
+  if (!anyShadow) b.block("transparent_shadows", "no shadow rays");
 
-  e.list.push_back({"direct_lighting", anyDirect,
-                    anyDirect ? "the scene has lights other than ambient"
-                              : (secondary ? "the scene has no lights other than ambient" : depthNote)});
-  e.areaLights = areaLights > 0 && anyDirect;
-  e.list.push_back({"area_light_sampling", e.areaLights,
-                    areaLights ? std::to_string(areaLights) + " area light(s): soft shadows and penumbrae"
-                               : "no area lights"});
-  e.list.push_back({"ambient", e.ambient, e.ambient ? "an ambient light is present" : "no ambient light"});
-
-  e.refraction = secondary && !transmissive.empty();
-  e.list.push_back({"refraction", e.refraction,
-                    transmissive.empty() ? "no material in use has kt > 0"
-                                         : (secondary ? "kt > 0 in " + quotedList(transmissive) : depthNote)});
-  // Total internal reflection sends the kt weight to the mirror ray: transmissive
-  // materials call for reflection rays as well.
-  e.reflection = secondary && (!reflective.empty() || !transmissive.empty());
-  std::string reflectWhy;
-  if (!reflective.empty()) reflectWhy = "kr > 0 in " + quotedList(reflective);
-  if (!transmissive.empty())
-    reflectWhy += std::string(reflectWhy.empty() ? "" : "; ") + "total internal reflection in " + quotedList(transmissive);
-  if (reflectWhy.empty()) reflectWhy = "no material in use has kr > 0 or kt > 0";
-  else if (!secondary) reflectWhy = depthNote;
-  e.list.push_back({"reflection", e.reflection, reflectWhy});
-
-  e.transparency = secondary && !transparent.empty();
-  e.list.push_back({"transparency", e.transparency,
-                    transparent.empty() ? "no material in use has a transparency"
-                                        : (secondary ? "transparency in " + quotedList(transparent) : depthNote)});
-  e.transparentShadows = anyShadow && !transparent.empty();
-  e.list.push_back({"transparent_shadows", e.transparentShadows,
-                    e.transparentShadows ? "shadow rays pass transparent surfaces, attenuated by t"
-                                         : (transparent.empty() ? "no transparent surface" : "no shadow rays")});
-
-  e.textures = !textured.empty();
-  e.list.push_back({"textures", e.textures,
-                    textured.empty() ? "no material in use takes a texture" : "textures in " + quotedList(textured)});
-  e.bump = !bumped.empty();
-  e.list.push_back({"bump_mapping", e.bump,
-                    e.bump ? "bump or normal_map in " + quotedList(bumped) : "no material in use perturbs its normal"});
-  e.alphaCutouts = !cutout.empty();
-  e.list.push_back({"alpha_cutouts", e.alphaCutouts,
-                    e.alphaCutouts ? "alpha < 1 in " + quotedList(cutout) + ": camera, secondary and shadow rays skip the holes"
-                                   : "no material in use has an alpha"});
-  std::set<std::string> filtered;
-  if (e.textures)
-    for (const auto& t : scene.textures)
-      if (t->usesFootprint()) filtered.insert(t->name.empty() ? "(unnamed)" : t->name);
-  e.rayDifferentials = !filtered.empty() || e.bump;
-  std::string differentialsWhy = "no texture filters over a pixel footprint and no bump mapping";
-  if (e.rayDifferentials) {
-    std::vector<std::string> reasons;
-    if (!filtered.empty()) reasons.push_back("textures " + quotedList(filtered) + " filter over the pixel footprint");
-    if (e.bump) reasons.push_back("bump mapping differentiates at the footprint's scale");
-    differentialsWhy = reasons[0] + (reasons.size() > 1 ? "; " + reasons[1] : "");
-  }
-  e.list.push_back({"ray_differentials", e.rayDifferentials, differentialsWhy});
-  e.emission = !emissive.empty();
-  e.list.push_back({"emission", e.emission,
-                    emissive.empty() ? "no emitting surface" : "emission in " + quotedList(emissive)});
-  e.gouraud = !gouraud.empty() && !path;
-  std::string gouraudWhy = gouraud.empty() ? "no mesh asks for shading: gouraud"
-                                           : "per-vertex lighting for " + quotedList(gouraud);
-  if (!gouraudFallback.empty()) gouraudWhy += "; " + quotedList(gouraudFallback) + " have no vertices and fall back to phong";
-  if (path && !gouraud.empty()) gouraudWhy = "the path integrator shades every hit (gouraud meshes are shaded as phong)";
-  e.list.push_back({"gouraud_vertex_lighting", e.gouraud, gouraudWhy});
-  // What the environment and the path integrator call for.
-  size_t environments = environmentLights(scene.lights).size();
-  bool background = !isBlack(scene.background) && environments == 0;
-  std::string envWhy = environments ? std::to_string(environments) + " environment light(s)" : "no environment light";
-  if (path && background) envWhy += "; under path the background is a constant environment lighting the scene";
-  else if (background) envWhy += "; rays that leave the scene see the background";
-  e.list.push_back({"environment", lighting && (environments > 0 || (path && background)), envWhy});
-  bool pathLights = !scene.lights.empty();
-  bool nee = path && secondary && (pathLights || background);
-  e.list.push_back({"next_event_estimation", nee,
-                    !path ? "only the path integrator samples lights with MIS"
-                          : (!secondary ? depthNote
-                                        : (nee ? "one light sample per vertex, MIS (power heuristic) with BSDF sampling"
-                                               : "the scene has no lights"))});
-  bool indirect = path && scene.integratorSettings.maxDepth >= 3;
-  e.list.push_back({"indirect_lighting", indirect,
-                    !path ? "only the path integrator follows diffuse and glossy interreflection"
-                          : (indirect ? "max_depth " + std::to_string(scene.integratorSettings.maxDepth) + ": BSDF-sampled paths"
-                                      : "max_depth " + std::to_string(scene.integratorSettings.maxDepth) + " stops at direct light")});
-  bool roulette = path && scene.integratorSettings.maxDepth > 3;
-  e.list.push_back({"russian_roulette", roulette,
-                    !path ? "the path integrator's termination"
-                          : (roulette ? "from the 4th segment on, and below min_contribution (unbiased)"
-                                      : "max_depth <= 3: every path runs to its end")});
-  e.depthOfField = scene.camera->hasLens();
-  e.list.push_back({"depth_of_field", e.depthOfField,
-                    e.depthOfField ? "the camera has aperture > 0 (thin lens)" : "pinhole camera (aperture 0)"});
-  return e;
+  scene.effects = b.finish("the '" + settings.type + "' integrator");
 }
 
 }  // namespace lancer

@@ -14,7 +14,7 @@
 #include "core/image/image_io.h"
 #include "core/integrators/integrator.h"
 #include "core/render/renderer.h"
-#include "core/scene/scene_loader.h"
+#include "core/loader/scene_loader.h"
 
 namespace lancer {
 

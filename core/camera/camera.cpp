@@ -1,8 +1,13 @@
 #include "core/camera/camera.h"
 
-#include "core/scene/params.h"
+#include "core/effects/effects.h"
+#include "core/params/params.h"
 
 namespace lancer {
+
+void Camera::declareEffects(EffectsBuilder& b) const {
+  if (hasLens()) b.request("depth_of_field", "the camera has aperture > 0 (thin lens)");
+}
 
 void Camera::readFrame(const Params& params) {
   position_ = params.vec3("position", Vec3f(0, 0, 0));

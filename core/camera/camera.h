@@ -5,6 +5,7 @@
 namespace lancer {
 
 class Params;
+class EffectsBuilder;
 
 class Camera {
  public:
@@ -21,6 +22,8 @@ class Camera {
   // several samples in a pixel is narrower than the pixel). Works for every camera.
   RayDifferential generateDifferential(Vec2f filmPos, Vec2f lens, const Ray& centre, float scale) const;
   virtual bool hasLens() const { return false; }
+  // The effects the camera calls for (depth of field when it has a lens).
+  virtual void declareEffects(EffectsBuilder& b) const;
   // True when all camera rays are parallel (the eye is at infinity).
   virtual bool isParallel() const { return false; }
   // Camera-space depth of a world point (distance along the view direction).

@@ -2,7 +2,7 @@
 // height of the view, the width follows the image's aspect ratio.
 #include "core/camera/camera.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 

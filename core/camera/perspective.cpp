@@ -6,7 +6,7 @@
 #include "core/camera/camera.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/sample_stream.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 

@@ -21,7 +21,7 @@
 #include "core/error.h"
 #include "core/render/output.h"
 #include "core/render/report.h"
-#include "core/scene/scene_loader.h"
+#include "core/loader/scene_loader.h"
 
 namespace {
 

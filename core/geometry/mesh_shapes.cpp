@@ -4,7 +4,7 @@
 #include "core/geometry/mesh_solids.h"
 #include "core/geometry/triangle_mesh.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 

@@ -13,7 +13,7 @@
 #include "core/math/float_error.h"
 #include "core/math/quadratic.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 

@@ -1,7 +1,7 @@
 // The "transform" key of objects: a list of steps applied in order.
 #include "core/error.h"
 #include "core/geometry/shape.h"
-#include "core/scene/params.h"
+#include "core/params/params.h"
 
 namespace lancer {
 

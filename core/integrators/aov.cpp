@@ -3,11 +3,13 @@
 // depth AOVs are filled as under any integrator. No lights, no secondary rays. Used to
 // look at a scene's geometry quickly, and by the primary-ray benchmark to measure the
 // engine's overhead over bare Embree.
+#include "core/effects/effects.h"
 #include "core/integrators/integrator.h"
 #include "core/integrators/shading.h"
 #include "core/integrators/visibility.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/geometry/shape.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 
@@ -17,6 +19,10 @@ class AovIntegrator final : public Integrator {
  public:
   explicit AovIntegrator(const Params& params) { readCommon(params); }
   bool usesLighting() const override { return false; }
+  void declareEffects(EffectsBuilder& b, const Scene&) const override {
+    declareSecondaryRays(b, {"direct_lighting", "area_light_sampling", "reflection", "refraction", "transparency",
+                             "emission", "ambient", "environment", "media"});
+  }
 
   CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& differential,
                      SampleStream&, RayCounters& counters) const override {

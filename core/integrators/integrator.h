@@ -1,6 +1,7 @@
 // Integrators compute the radiance along a camera ray from the built Scene.
 #pragma once
 #include <cstdint>
+#include <initializer_list>
 
 #include "core/scene/scene.h"
 #include "core/sampling/sample_stream.h"
@@ -37,7 +38,14 @@ class Integrator {
   // False for integrators that trace camera rays only: the analysis then calls for
   // no lighting effect at all.
   virtual bool usesLighting() const { return true; }
-  // Called once before rendering, with the scene fully built and analysed.
+  // The effects this integrator carries out in this scene (b.handle), those it cannot
+  // (b.block, with the reason), and those it calls for itself (b.request). Called by the
+  // analysis after the core has declared the report's entries and before the scene's
+  // parts declare what they need. An effect that nothing handles does not run, and the
+  // report says so: a plugin integrator that handles no medium renders media as vacuum.
+  virtual void declareEffects(EffectsBuilder&, const Scene&) const {}
+  // Called by render(), once per render before the first tile, after the passes: the
+  // scene is built, analysed and its pass results are available.
   virtual void prepare(const Scene&) {}
   // differential: the neighbouring pixels' rays (texture footprints); may be invalid.
   virtual CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& differential,
@@ -47,6 +55,11 @@ class Integrator {
   // included) and min_contribution. Factories call it first.
   void readCommon(const Params& params);
   IntegratorSettings settings;
+
+ protected:
+  // Whether a segment follows the camera ray (lighting and max_depth >= 2); when not,
+  // blocks `effects` with the reason ("max_depth 1 leaves no segment after the camera ray").
+  bool declareSecondaryRays(EffectsBuilder& b, std::initializer_list<const char*> effects) const;
 };
 
 }  // namespace lancer

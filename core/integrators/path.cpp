@@ -26,6 +26,8 @@
 // min_contribution. Both divide the throughput by q, so neither adds bias.
 #include <cmath>
 
+#include "core/effects/core_effects.h"
+#include "core/effects/effects.h"
 #include "core/integrators/integrator.h"
 #include "core/integrators/shading.h"
 #include "core/integrators/shadow_rays.h"
@@ -35,7 +37,7 @@
 #include "core/math/float_error.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/warps.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 
@@ -44,6 +46,29 @@ namespace {
 class PathIntegrator final : public Integrator {
  public:
   explicit PathIntegrator(const Params& params) { readCommon(params); }
+
+  void declareEffects(EffectsBuilder& b, const Scene& scene) const override {
+    for (const char* e : {"direct_lighting", "area_light_sampling", "ambient", "reflection", "refraction",
+                          "transparency", "emission", "environment", "next_event_estimation",
+                          "indirect_lighting", "russian_roulette"})
+      b.handle(e);
+    bool secondary = declareSecondaryRays(
+        b, {"direct_lighting", "area_light_sampling", "reflection", "refraction", "transparency",
+            "next_event_estimation", "indirect_lighting"});
+    b.block("gouraud_vertex_lighting", "the path integrator shades every hit (gouraud meshes are shaded as phong)");
+    bool environments = false;
+    for (const auto& light : scene.lights) environments = environments || light->isEnvironment();
+    if (environments) b.request("direct_lighting", "environment lights are sampled by next-event estimation");
+    bool background = !isBlack(scene.background) && !environments;
+    if (background) b.request("environment", "under path the background is a constant environment lighting the scene");
+    if (secondary && (!scene.lights.empty() || background))
+      b.request("next_event_estimation", "one light sample per vertex, MIS (power heuristic) with BSDF sampling");
+    std::string depth = "max_depth " + std::to_string(settings.maxDepth);
+    b.request("indirect_lighting", depth + ": BSDF-sampled paths");
+    if (settings.maxDepth < 3) b.block("indirect_lighting", depth + " stops at direct light");
+    b.request("russian_roulette", "from the 4th segment on, and below min_contribution (unbiased)");
+    if (settings.maxDepth <= 3) b.block("russian_roulette", "max_depth <= 3: every path runs to its end");
+  }
 
   void prepare(const Scene& scene) override {
     entries_.clear();
@@ -58,7 +83,7 @@ class PathIntegrator final : public Integrator {
       }
       Entry e;
       e.light = &light;
-      e.shadowTest = i < scene.effects.shadowRays.size() ? scene.effects.shadowRays[i] : light.shadows;
+      e.shadowTest = i < scene.shadowRays.size() ? scene.shadowRays[i] : light.shadows;
       e.mis = light.shadows;
       if (auto* env = dynamic_cast<const EnvironmentLight*>(&light)) {
         if (env->isBlack()) continue;
@@ -136,7 +161,7 @@ class PathIntegrator final : public Integrator {
       }
 
       // Transparency: continue straight on with probability t (a null event).
-      if (scene.effects.transparency && m.transparency.enabled() && nulls < 64) {
+      if (scene.effects.runs(effects::kTransparency) && m.transparency.enabled() && nulls < 64) {
         float t = m.transparency.at(dot(sc.texture.n, wo), sc.texture);  // unperturbed, as shadow rays
         if (t > 0 && samples.next1D() < t) {
           ++nulls;

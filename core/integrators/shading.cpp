@@ -1,3 +1,4 @@
+#include "core/effects/core_effects.h"
 #include "core/integrators/shading.h"
 
 #include <algorithm>
@@ -53,7 +54,7 @@ ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& di
   const Material& m = *object.material;
   SurfaceHit& hit = s.hit;
   // Footprints and bump read the tangents; only then do meshes compute them.
-  if (scene.effects.rayDifferentials) object.shape->addDerivatives(rh, hit);
+  if (scene.effects.runs(effects::kRayDifferentials)) object.shape->addDerivatives(rh, hit);
 
   Vec3f wo = -normalize(ray.direction);
   bool frontFace = dot(hit.ng, wo) > 0;
@@ -63,7 +64,7 @@ ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& di
 
   TextureQuery& q = s.sc.texture;
   fillPointQuery(object, hit, outward, q);
-  if (scene.effects.rayDifferentials) {
+  if (scene.effects.runs(effects::kRayDifferentials)) {
     computeFootprint(hit, differential, q);
     // Flat-shaded meshes have a constant normal per face; flat analytic shapes shade
     // with ng, whose derivatives dn/du, dn/dv are.
@@ -75,7 +76,7 @@ ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& di
   }
 
   Vec3f ns = outward;
-  bool bumped = m.normalPerturbation.enabled() && scene.effects.bump;
+  bool bumped = m.normalPerturbation.enabled() && scene.effects.runs(effects::kBump);
   if (bumped) ns = m.normalPerturbation.apply(q, outward);
   ns = faceForward(ns, ng);
   if (bumped) ns = keepReflectionAbove(ns, ng, wo);

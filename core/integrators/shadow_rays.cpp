@@ -1,3 +1,4 @@
+#include "core/effects/core_effects.h"
 #include "core/integrators/shadow_rays.h"
 
 #include "core/integrators/visibility.h"
@@ -24,7 +25,7 @@ float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pErro
     ++counters.invalid;
     return 0;
   }
-  if (!scene.effects.transparentShadows && !scene.effects.alphaCutouts)
+  if (!scene.effects.runs(effects::kTransparentShadows) && !scene.effects.runs(effects::kAlphaCutouts))
     return scene.accelerator->occluded(r) ? 0.0f : 1.0f;
   float transmittance = 1;
   for (int segment = 0; segment < 64; ++segment) {
@@ -32,7 +33,7 @@ float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pErro
     if (!intersectSurface(scene, r, rh)) return transmittance;
     const SceneObject& object = scene.objects[rh.geomId];
     const Transparency& transparency = object.material->transparency;
-    if (!scene.effects.transparentShadows || !transparency.enabled()) return 0;
+    if (!scene.effects.runs(effects::kTransparentShadows) || !transparency.enabled()) return 0;
     SurfaceHit hit = object.shape->surfaceHit(r, rh);
     Vec3f d = normalize(r.direction);
     float t = transparency.at(dot(hit.ns, d), pointQuery(object, hit));

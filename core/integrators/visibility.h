@@ -4,6 +4,7 @@
 // decided by a hash of the point on the surface (not of the ray): every ray agrees on
 // which points exist, and a pixel's samples average them to the coverage alpha.
 #pragma once
+#include "core/effects/core_effects.h"
 #include "core/scene/scene.h"
 
 namespace lancer {
@@ -24,7 +25,7 @@ bool cutsOut(const SceneObject& object, const SurfaceHit& hit);
 bool continuePastCutouts(const Scene& scene, Ray& ray, RayHit& rh);
 inline bool intersectSurface(const Scene& scene, Ray& ray, RayHit& rh) {
   if (!scene.accelerator->intersect(ray, rh)) return false;
-  return !scene.effects.alphaCutouts || continuePastCutouts(scene, ray, rh);
+  return !scene.effects.runs(effects::kAlphaCutouts) || continuePastCutouts(scene, ray, rh);
 }
 
 }  // namespace lancer

@@ -13,6 +13,7 @@
 // sees emitters only, as with max_depth 1.
 #include <cmath>
 
+#include "core/effects/core_effects.h"
 #include "core/geometry/triangle_mesh.h"
 #include "core/integrators/integrator.h"
 #include "core/integrators/shading.h"
@@ -22,7 +23,7 @@
 #include "core/math/float_error.h"
 #include "core/math/optics.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 
@@ -31,6 +32,14 @@ namespace {
 class WhittedIntegrator final : public Integrator {
  public:
   explicit WhittedIntegrator(const Params& params) { readCommon(params); }
+
+  void declareEffects(EffectsBuilder& b, const Scene&) const override {
+    for (const char* e : {"direct_lighting", "area_light_sampling", "ambient", "reflection", "refraction",
+                          "transparency", "emission", "gouraud_vertex_lighting", "environment"})
+      b.handle(e);
+    declareSecondaryRays(b, {"direct_lighting", "area_light_sampling", "reflection", "refraction", "transparency"});
+    b.block("media", "under whitted, media count as vacuum");
+  }
 
   void prepare(const Scene& scene) override {
     ambient_ = Color(0.f);
@@ -70,21 +79,21 @@ class WhittedIntegrator final : public Integrator {
     }
 
     Color result(0.f);
-    if (scene.effects.emission && !isBlack(m.emission) && (s.sc.frontFace || m.twoSided))
+    if (scene.effects.runs(effects::kEmission) && !isBlack(m.emission) && (s.sc.frontFace || m.twoSided))
       result += m.emission;
     if (depth >= settings.maxDepth) return result;  // the last segment sees emitters only
 
     // n_z from the unperturbed normal, as shadow rays see it.
     float t =
-        scene.effects.transparency ? m.transparency.at(dot(s.sc.texture.n, s.sc.wo), s.sc.texture) : 0.0f;
+        scene.effects.runs(effects::kTransparency) ? m.transparency.at(dot(s.sc.texture.n, s.sc.wo), s.sc.texture) : 0.0f;
     Color surface = directLight(scene, s, eye, depth == 1 && scene.camera->isParallel(), samples, counters);
-    if (scene.effects.ambient) surface += m.diffuse(s.sc) * ambient_;
+    if (scene.effects.runs(effects::kAmbient)) surface += m.diffuse(s.sc) * ambient_;
 
     Color surfaceWeight = weight * (1 - t);
     Color kr(0.f), kt(0.f);
-    if (scene.effects.reflection || scene.effects.refraction) m.whittedWeights(s.sc, kr, kt);
-    if (!scene.effects.reflection) kr = Color(0.f);
-    if (scene.effects.refraction) {
+    if (scene.effects.runs(effects::kReflection) || scene.effects.runs(effects::kRefraction)) m.whittedWeights(s.sc, kr, kt);
+    if (!scene.effects.runs(effects::kReflection)) kr = Color(0.f);
+    if (scene.effects.runs(effects::kRefraction)) {
       if (!isBlack(kt)) {
         // Entering through the side of the geometric normal bends by 1 / ior.
         float eta = s.sc.frontFace ? 1 / m.ior : m.ior;
@@ -178,7 +187,7 @@ class WhittedIntegrator final : public Integrator {
         Color f = m.brdf(sc, ls.wi);
         if (isBlack(f)) continue;
         Color contribution = f * ls.value * (cosTheta * bumpShadowing(sc, ls.wi));
-        if (scene.effects.shadowRays[i]) {
+        if (scene.shadowRays[i]) {
           float visibility = shadowTransmittance(scene, p, pError, ng, ls, counters);
           if (visibility == 0) continue;
           contribution *= visibility;

@@ -29,6 +29,7 @@ class EnvironmentLight final : public Light {
   EnvironmentLight(std::vector<Color> texels, int width, int height, float scale, float rotateDegrees);
 
   bool sample(const Vec3f&, SampleStream&, LightSample&) const override { return false; }
+  bool isEnvironment() const override { return true; }
 
   // The radiance arriving along -direction, i.e. seen looking towards `direction` (unit, world).
   Color eval(const Vec3f& direction) const;

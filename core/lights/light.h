@@ -12,6 +12,7 @@
 namespace lancer {
 
 class Params;
+class EffectsBuilder;
 
 struct LightSample {
   Vec3f wi;  // unit, from the shading point towards the light
@@ -32,6 +33,12 @@ class Light {
   // The ambient light's kd-weighted term; zero for the others.
   virtual Color ambient() const { return Color(0.f); }
   virtual bool isAmbient() const { return false; }
+  // Lights at infinity that only integrators with light sampling (next-event
+  // estimation) sample; the others see them through the rays that leave the scene.
+  virtual bool isEnvironment() const { return false; }
+  // The effects this light calls for; label names it in the report ("lights[0] (point)").
+  // Default: direct lighting (and, for area lights, their sampling).
+  virtual void declareEffects(EffectsBuilder& b, const std::string& label) const;
 
   bool shadows = true;
   std::string name;

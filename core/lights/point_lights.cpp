@@ -5,7 +5,7 @@
 
 #include "core/lights/light.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 

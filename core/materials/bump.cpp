@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/scene/build_context.h"
-#include "core/scene/params.h"
+#include "core/plugin/build_context.h"
+#include "core/params/params.h"
 
 namespace lancer {
 

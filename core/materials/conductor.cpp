@@ -12,12 +12,13 @@
 // for direct light (highlights) and no mirror ray. diffuse() is 0 (no ambient term).
 #include <cmath>
 
+#include "core/effects/effects.h"
 #include "core/materials/material.h"
 #include "core/materials/microfacet.h"
 #include "core/math/optics.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/warps.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 
@@ -45,7 +46,12 @@ class ConductorMaterial final : public Material {
     float r = float(params.nonNegative("roughness", 0.0));
     smooth_ = r == 0;
     ggx_.alpha = std::max(r, 1e-4f);
-    if (smooth_) kr.value = fresnel(1.0f);  // for the scene analysis; whittedWeights is per hit
+  }
+
+  // A smooth conductor is an ideal mirror (its Fresnel weight per hit).
+  void declareEffects(EffectsBuilder& b) const override {
+    Material::declareEffects(b);
+    if (smooth_) b.request("reflection", "a smooth conductor's mirror in", "'" + name + "'");
   }
 
   Color fresnel(float cosTheta) const { return complex_ ? fresnelConductor(cosTheta, eta_, k_) : reflectance_; }

@@ -11,10 +11,11 @@
 // kr = F, kt = 1 - F evaluated at each hit; under total internal reflection F = 1.
 #include <cmath>
 
+#include "core/effects/effects.h"
 #include "core/materials/material.h"
 #include "core/math/optics.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 
@@ -25,11 +26,14 @@ class DielectricMaterial final : public Material {
   DielectricMaterial(const Params& params, BuildContext& context) {
     readSurfaceCommon(params, context);
     ior = float(params.positive("ior", 1.5));
-    // kr and kt are not keys of a dielectric: non-zero here so that the scene analysis
-    // (and whitted's effect flags) see a mirror and a transmission; whittedWeights gives
-    // the per-hit values.
-    kr.value = Color(1.f);
-    kt.value = Color(1.f);
+  }
+
+  // Every hit reflects (F) and refracts (1 - F, or total internal reflection).
+  void declareEffects(EffectsBuilder& b) const override {
+    Material::declareEffects(b);
+    std::string label = "'" + name + "'";
+    b.request("reflection", "Fresnel reflection in", label);
+    b.request("refraction", "Fresnel refraction in", label);
   }
 
   Color brdf(const ShadingContext&, const Vec3f&) const override { return Color(0.f); }

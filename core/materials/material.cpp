@@ -2,14 +2,37 @@
 
 #include <cmath>
 
+#include "core/effects/effects.h"
 #include "core/math/optics.h"
 #include "core/sampling/warps.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 
 bool Material::usesTextures() const {
   return kr.texture || kt.texture || transparency.texture || alpha.input.texture || normalPerturbation.enabled();
+}
+
+void Material::declareEffects(EffectsBuilder& b) const {
+  std::string label = "'" + (name.empty() ? std::string("(unnamed)") : name) + "'";
+  if (!kr.isZero()) b.request("reflection", "kr > 0 in", label);
+  if (!kt.isZero()) {
+    b.request("refraction", "kt > 0 in", label);
+    // Total internal reflection sends the kt weight to the mirror ray.
+    b.request("reflection", "total internal reflection in", label);
+  }
+  if (transparency.enabled()) {
+    b.request("transparency", "transparency in", label);
+    b.request("transparent_shadows", "shadow rays pass transparent surfaces, attenuated by t");
+  }
+  if (usesTextures()) b.request("textures", "textures in", label);
+  if (!isBlack(emission)) b.request("emission", "emission in", label);
+  if (normalPerturbation.enabled()) {
+    b.request("bump_mapping", "bump or normal_map in", label);
+    b.request("ray_differentials", "bump mapping differentiates at the footprint's scale");
+  }
+  if (alpha.enabled())
+    b.request("alpha_cutouts", "alpha < 1 in {}: camera, secondary and shadow rays skip the holes", label);
 }
 
 Color Material::eval(const ShadingContext& sc, const Vec3f& wi) const {

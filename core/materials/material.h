@@ -20,6 +20,7 @@ namespace lancer {
 
 class Params;
 class BuildContext;
+class EffectsBuilder;
 
 // The local frame at a shading point. n and ng are unit and face the outgoing direction wo.
 struct ShadingContext {
@@ -85,6 +86,10 @@ class Material {
   // The diffuse reflectance kd: the ambient term's factor and the albedo AOV.
   virtual Color diffuse(const ShadingContext& sc) const = 0;
   virtual bool usesTextures() const;
+  // The effects this material calls for when an object uses it (kr: reflection, kt:
+  // refraction, transparency, textures, emission, bump, alpha). Materials with lobes of
+  // their own (dielectric, conductor) add theirs.
+  virtual void declareEffects(EffectsBuilder& b) const;
 
   // --- The path integrator's view (defaults: the BRDF sampled by the cosine) ---
   // The non-delta part of the BSDF, any wi (reflection and transmission; no cosine).

@@ -17,7 +17,7 @@
 #include "core/math/optics.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/warps.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 

@@ -13,15 +13,11 @@ namespace lancer {
 
 namespace {
 
+// Any lower-case name: the core's categories and those plugins open.
 bool parseCategory(const std::string& text, TypeCategory& out) {
-  for (TypeCategory c : {TypeCategory::Shape, TypeCategory::Material, TypeCategory::Texture,
-                         TypeCategory::Light, TypeCategory::Integrator, TypeCategory::Camera,
-                         TypeCategory::Accelerator})
-    if (text == categoryName(c)) {
-      out = c;
-      return true;
-    }
-  return false;
+  if (text.empty() || text.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") != std::string::npos) return false;
+  out = TypeCategory{text};
+  return true;
 }
 
 }  // namespace

@@ -4,19 +4,6 @@
 
 namespace lancer {
 
-const char* categoryName(TypeCategory c) {
-  switch (c) {
-    case TypeCategory::Shape: return "shape";
-    case TypeCategory::Material: return "material";
-    case TypeCategory::Texture: return "texture";
-    case TypeCategory::Light: return "light";
-    case TypeCategory::Integrator: return "integrator";
-    case TypeCategory::Camera: return "camera";
-    case TypeCategory::Accelerator: return "accelerator";
-  }
-  return "?";
-}
-
 Registry& Registry::global() {
   static Registry registry;
   return registry;

@@ -25,14 +25,29 @@ class Light;
 class Integrator;
 class Camera;
 class Accelerator;
+class Pass;
 
 // The plugin interface version. Bump it whenever a class a plugin derives from or
 // calls into (Params, BuildContext, Shape, Material, Texture, Light, Integrator,
-// Camera, EmbreeScene) changes layout or virtual functions.
-constexpr int kPluginAbiVersion = 3;
+// Camera, EmbreeScene, Pass, Medium) changes layout or virtual functions.
+constexpr int kPluginAbiVersion = 4;
 
-enum class TypeCategory { Shape, Material, Texture, Light, Integrator, Camera, Accelerator };
-const char* categoryName(TypeCategory c);
+// A category of types, by name: "shape", "material", ... The core's categories are
+// named below; a plugin may open a category of its own (TypeCategory{"groom"}) and
+// register types into it, with no core edit. The name is what a plugin's .types file
+// writes before the colon ("shape:torus").
+struct TypeCategory {
+  std::string name;
+  bool operator<(const TypeCategory& o) const { return name < o.name; }
+  bool operator==(const TypeCategory& o) const { return name == o.name; }
+
+  static const TypeCategory Shape, Material, Texture, Light, Integrator, Camera, Accelerator, Pass, Medium;
+};
+inline const TypeCategory TypeCategory::Shape{"shape"}, TypeCategory::Material{"material"},
+    TypeCategory::Texture{"texture"}, TypeCategory::Light{"light"}, TypeCategory::Integrator{"integrator"},
+    TypeCategory::Camera{"camera"}, TypeCategory::Accelerator{"accelerator"}, TypeCategory::Pass{"pass"},
+    TypeCategory::Medium{"medium"};
+inline const char* categoryName(const TypeCategory& c) { return c.name.c_str(); }
 
 template <typename T>
 using Factory = std::function<std::unique_ptr<T>(const Params&, BuildContext&)>;
@@ -91,10 +106,13 @@ struct TypeRegistrar {
 #define LANCER_CONCAT(a, b) LANCER_CONCAT_INNER(a, b)
 // Registers `factory` (callable as std::unique_ptr<Base>(const Params&, BuildContext&))
 // under `name` in the category of Base (Shape, Material, Texture, Light, Integrator, Camera,
-// Accelerator).
+// Accelerator, Pass, Medium). A plugin's own category: LANCER_REGISTER_IN(Base, category, name, factory).
 #define LANCER_REGISTER_TYPE(Base, name, factory)                                     \
   static ::lancer::TypeRegistrar<::lancer::Base> LANCER_CONCAT(lancerRegistrar_, __LINE__)( \
       ::lancer::TypeCategory::Base, name, factory)
+#define LANCER_REGISTER_IN(Base, category, name, factory)                    \
+  static ::lancer::TypeRegistrar<Base> LANCER_CONCAT(lancerRegistrar_, __LINE__)( \
+      ::lancer::TypeCategory{category}, name, factory)
 
 // Exactly one file of each plugin library says LANCER_PLUGIN(); it exports the ABI
 // version the plugin was compiled against.

@@ -1,3 +1,4 @@
+#include "core/effects/core_effects.h"
 #include "core/render/renderer.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -10,6 +11,7 @@
 #include <chrono>
 
 #include "core/error.h"
+#include "core/render/pass_runner.h"
 
 namespace lancer {
 
@@ -17,7 +19,7 @@ int resolveThreadCount(int requested) {
   return requested > 0 ? requested : tbb::info::default_concurrency();
 }
 
-RenderResult render(const Scene& scene, const RenderOptions& options, RenderControl& control) {
+RenderResult render(const RenderScene& scene, const RenderOptions& options, RenderControl& control) {
   const FilmSettings& fs = scene.film;
   int spp = options.spp > 0 ? options.spp : fs.spp;
   int threads = resolveThreadCount(options.threads);
@@ -32,17 +34,25 @@ RenderResult render(const Scene& scene, const RenderOptions& options, RenderCont
   control.pixelsTotal = int64_t(x1 - x0) * (y1 - y0);
   tbb::enumerable_thread_specific<RayCounters> counters;
   const Camera& camera = *scene.camera;
-  const Integrator& integrator = *scene.integrator;
+  Integrator& integrator = *scene.integrator;
   Film& film = result.film;
   // With n jittered samples a pixel, each sample's footprint is about 1/sqrt(n) of the
   // pixel: the pixel filter averages the rest. Not below 1/8, where lookups would alias
   // again; a whole pixel when every sample sits at the centre (no jitter).
   const float differentialScale = fs.jitter ? std::max(0.125f, 1.0f / std::sqrt(float(spp))) : 1.0f;
 
-  auto start = std::chrono::steady_clock::now();
   // Embree builds and traces on TBB too: a global_control caps both at `threads`.
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   tbb::task_arena arena(threads);
+  // Passes, then the integrator's preparation, under the same arena and cancel as tiles.
+  auto passStart = std::chrono::steady_clock::now();
+  arena.execute([&] {
+    result.passes = runPasses(scene, control, threads);
+    integrator.prepare(scene);
+  });
+  result.passSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - passStart).count();
+
+  auto start = std::chrono::steady_clock::now();
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& range) {
       RayCounters& local = counters.local();
@@ -59,7 +69,7 @@ RenderResult render(const Scene& scene, const RenderOptions& options, RenderCont
               Vec2f offset = fs.jitter ? sampleFilter(fs.filter, samples) : Vec2f(0, 0);
               Vec2f lens = samples.next2D();
               Ray ray = camera.generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
-              if (scene.effects.rayDifferentials)
+              if (scene.effects.runs(effects::kRayDifferentials))
                 differential = camera.generateDifferential({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens, ray,
                                                            differentialScale);
               CameraSample cs = integrator.trace(scene, ray, differential, samples, local);

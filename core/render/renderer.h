@@ -5,8 +5,7 @@
 #include <cstdint>
 
 #include "core/film/film.h"
-#include "core/integrators/integrator.h"
-#include "core/scene/scene.h"
+#include "core/render/render_scene.h"
 
 namespace lancer {
 
@@ -16,10 +15,23 @@ struct RenderOptions {
 };
 
 // Shared between the render and whoever watches it (progress bar, Python callback).
+// While a pass runs, passIndex names it (into scene.passes) and passDone/passTotal count
+// its units; -1 once the tiles run.
 struct RenderControl {
   std::atomic<bool> cancel{false};
   std::atomic<int64_t> pixelsDone{0};
   std::atomic<int64_t> pixelsTotal{0};
+  std::atomic<int> passIndex{-1};
+  std::atomic<int64_t> passDone{0};
+  std::atomic<int64_t> passTotal{0};
+};
+
+// One pass of a render, for the report.
+struct PassRecord {
+  std::string name, type;
+  double seconds = 0;
+  bool cacheable = false, reused = false;
+  std::string key;  // the cache key (empty when not cacheable)
 };
 
 struct RenderResult {
@@ -27,11 +39,15 @@ struct RenderResult {
   int spp = 0;
   int threads = 0;
   RayCounters rays;
-  double seconds = 0;
+  double seconds = 0;         // the tiles
+  double passSeconds = 0;     // every pass, and the integrator's prepare
+  std::vector<PassRecord> passes;
 };
 
-// Throws Cancelled when control.cancel is set during the render.
-RenderResult render(const Scene& scene, const RenderOptions& options, RenderControl& control);
+// Runs the scene's passes (or reads them from the cache), prepares the integrator, then
+// renders the tiles, all inside one task arena of options.threads. Throws Cancelled when
+// control.cancel is set during a pass or the tiles.
+RenderResult render(const RenderScene& scene, const RenderOptions& options, RenderControl& control);
 
 // Number of threads a render with `requested` threads (0: all) uses.
 int resolveThreadCount(int requested);

@@ -1,7 +1,5 @@
 #include "core/scene/scene.h"
 
-#include "core/integrators/integrator.h"
-
 namespace lancer {
 
 Scene::Scene() = default;

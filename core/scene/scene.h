@@ -9,22 +9,22 @@
 #include <nlohmann/json.hpp>
 
 #include "core/camera/camera.h"
+#include "core/effects/effects.h"
 #include "core/geometry/embree_scene.h"
 #include "core/geometry/shape.h"
 #include "core/lights/light.h"
 #include "core/materials/material.h"
+#include "core/passes/pass.h"
 #include "core/textures/texture.h"
 
 namespace lancer {
-
-class Integrator;
 
 enum class ShadingMode { Flat, Gouraud, Phong };
 enum class PixelFilter { Box, Gaussian };
 
 struct SceneObject {
   std::string name;  // as given, or "objects[i]"
-  std::unique_ptr<Shape> shape;
+  std::shared_ptr<Shape> shape;
   const Material* material = nullptr;
   ShadingMode shading = ShadingMode::Phong;
   bool visibleToCamera = true;
@@ -53,29 +53,9 @@ struct IntegratorSettings {
   float minContribution = 0.001f;
 };
 
-// One effect of the scene analysis: whether it runs, and why.
-struct Effect {
-  std::string name;
-  bool runs = false;
-  std::string why;
-};
-
-// What the scene calls for. Integrators test these flags, and the report lists them.
-struct Effects {
-  std::vector<bool> shadowRays;  // per light
-  bool reflection = false, refraction = false, transparency = false;
-  bool transparentShadows = false;  // shadow rays must pass transparent surfaces
-  bool textures = false, areaLights = false, ambient = false, gouraud = false;
-  bool depthOfField = false, emission = false;
-  bool rayDifferentials = false;  // a texture or bump in use needs pixel footprints
-  bool bump = false;              // a material in use perturbs its normal
-  bool alphaCutouts = false;      // a material in use has alpha < 1 somewhere
-  std::vector<Effect> list;
-};
-
 struct Scene {
   Scene();
-  ~Scene();  // out of line: Integrator is incomplete here
+  virtual ~Scene();
   Scene(const Scene&) = delete;
   Scene& operator=(const Scene&) = delete;
 
@@ -89,13 +69,21 @@ struct Scene {
   std::vector<std::unique_ptr<Light>> lights;
   std::vector<std::unique_ptr<Material>> materials;
   std::vector<std::unique_ptr<Texture>> textures;
+  // Work before the image, in the order it runs (the scene's "passes", then those parts
+  // require), and its results by name: filled by render() before the first tile.
+  std::vector<std::unique_ptr<Pass>> passes;
+  mutable PassResults passResults;
+  std::vector<std::filesystem::path> inputFiles;  // every file the scene read (cache keys)
+  int frame = 0;
   std::unique_ptr<Camera> camera;
-  std::unique_ptr<Integrator> integrator;
   FilmSettings film;
   IntegratorSettings integratorSettings;
   Color background;
   bool robustTriangles = false;  // accelerator.robust (embree)
+  // The scene analysis (core/analysis/): which effects run, and per light whether it
+  // casts shadow rays.
   Effects effects;
+  std::vector<uint8_t> shadowRays;
   std::map<std::string, std::set<std::string>> plugins;  // plugin -> types used
   std::vector<std::string> notes;
   std::map<std::string, double> phaseSeconds;  // parse, plugins, build, ...

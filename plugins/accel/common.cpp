@@ -4,7 +4,7 @@
 
 #include "core/error.h"
 #include "core/geometry/triangle_mesh.h"
-#include "core/scene/params.h"
+#include "core/params/params.h"
 #include "core/scene/scene.h"
 
 namespace lancer::accel {

@@ -27,7 +27,7 @@
 
 #include "core/error.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 #include "core/scene/scene.h"
 #include "plugins/accel/common.h"
 

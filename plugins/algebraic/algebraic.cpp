@@ -39,7 +39,8 @@
 #include <tuple>
 
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/geometry/shape.h"
+#include "core/plugin/build_context.h"
 #include "plugins/algebraic/ray_polynomial.h"
 #include "plugins/algebraic/surface_shape.h"
 

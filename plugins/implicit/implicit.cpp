@@ -52,7 +52,8 @@
 #include <string>
 
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/geometry/shape.h"
+#include "core/plugin/build_context.h"
 #include "plugins/algebraic/surface_shape.h"
 #include "plugins/implicit/expression.h"
 

@@ -31,7 +31,8 @@
 #include "core/error.h"
 #include "core/math/float_error.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/geometry/shape.h"
+#include "core/plugin/build_context.h"
 #include "plugins/quadrics/polygon_inclusion.h"
 
 namespace lancer {

@@ -44,7 +44,7 @@
 #include "core/geometry/surface_derivatives.h"
 #include "core/math/float_error.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 #include "plugins/quadrics/quadric_math.h"
 
 namespace lancer {

@@ -38,7 +38,7 @@
 #include "core/error.h"
 #include "core/geometry/triangle_mesh.h"
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 #include "plugins/subdiv/subdiv_mesh.h"
 
 namespace lancer {

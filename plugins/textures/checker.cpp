@@ -11,7 +11,7 @@
 #include <cmath>
 
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 #include "core/textures/texture.h"
 
 namespace lancer {

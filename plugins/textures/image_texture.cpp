@@ -38,7 +38,7 @@
 #include <stdexcept>
 
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 #include "core/textures/texture.h"
 #include "plugins/textures/color_spaces.h"
 #include "plugins/textures/projection.h"

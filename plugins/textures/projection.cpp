@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "core/geometry/shape.h"
-#include "core/scene/params.h"
+#include "core/params/params.h"
 
 namespace lancer::textures {
 

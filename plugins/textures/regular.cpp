@@ -22,7 +22,7 @@
 #include <cmath>
 
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 #include "plugins/textures/noise.h"
 #include "plugins/textures/solid.h"
 

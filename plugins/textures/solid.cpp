@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/geometry/shape.h"
-#include "core/scene/params.h"
+#include "core/params/params.h"
 #include "plugins/textures/noise.h"
 
 namespace lancer::textures {

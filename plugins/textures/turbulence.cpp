@@ -16,7 +16,7 @@
 //   color1      colour at t = 0 (default 0)
 //   color2      colour at t = 1 (default 1)
 #include "core/plugin/registry.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 #include "plugins/textures/solid.h"
 
 namespace lancer::textures {

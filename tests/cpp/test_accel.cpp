@@ -846,7 +846,7 @@ TEST_CASE("Accel.RenderSameImageAsEmbree") {
     if (!accel.empty()) j["accelerator"] = Json::parse(accel);
     return loadSceneJson(j, "spheres", LANCER_SOURCE_DIR);
   };
-  auto image = [](const Scene& s) {
+  auto image = [](const RenderScene& s) {
     RenderControl c;
     return render(s, {0, 2}, c).film.resolve(2, s.film.aovs).pixels;
   };

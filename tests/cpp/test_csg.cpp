@@ -17,7 +17,7 @@ using namespace lancer;
 
 namespace {
 
-std::unique_ptr<Scene> one(const std::string& object) {
+std::unique_ptr<RenderScene> one(const std::string& object) {
   return test::scene(("{\"objects\":[" + object + "]}").c_str());
 }
 

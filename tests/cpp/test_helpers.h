@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "core/geometry/solid.h"
-#include "core/scene/build_context.h"
-#include "core/scene/scene_loader.h"
+#include "core/plugin/build_context.h"
+#include "core/loader/scene_loader.h"
 
 namespace lancer::test {
 
@@ -58,7 +58,7 @@ inline AttachedShape attach(const std::string& object, bool robust = false) {
   return b;
 }
 
-inline std::unique_ptr<Scene> scene(const char* text) {
+inline std::unique_ptr<RenderScene> scene(const char* text) {
   return loadSceneJson(Json::parse(text), "test", LANCER_SOURCE_DIR);
 }
 

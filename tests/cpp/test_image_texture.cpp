@@ -80,11 +80,11 @@ std::vector<float> bytes(std::initializer_list<int> values) {
 }
 
 // The scene {"textures": {"t": texture}}, built through the plugin.
-std::unique_ptr<Scene> sceneWith(const Json& texture) {
+std::unique_ptr<RenderScene> sceneWith(const Json& texture) {
   Json j = {{"textures", {{"t", texture}}}};
   return loadSceneJson(j, "test", LANCER_SOURCE_DIR);
 }
-const Texture& only(const std::unique_ptr<Scene>& scene) {
+const Texture& only(const std::unique_ptr<RenderScene>& scene) {
   REQUIRE(scene->textures.size() == 1);
   return *scene->textures[0];
 }

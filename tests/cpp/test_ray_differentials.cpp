@@ -44,7 +44,7 @@ struct Traced {
 
 // The centre pixel's camera ray and its differential, traced to the first hit.
 Traced cameraHit(Scene& scene) {
-  scene.effects.rayDifferentials = true;
+  scene.effects.set("ray_differentials", true);
   Vec2f film{kSize / 2 + 0.5f, kSize / 2 + 0.5f};
   Traced t;
   t.ray = scene.camera->generateRay(film, {0.5f, 0.5f});
@@ -159,7 +159,7 @@ TEST_CASE("RayDifferential.RefractionNarrowsTheSpreadByTheIndex") {
 
 TEST_CASE("RayDifferential.ScaleShrinksTheFootprintWithTheSampleCount") {
   auto scene = test::scene(sceneWith(quadAt(-4, 1)).c_str());
-  scene->effects.rayDifferentials = true;
+  scene->effects.set("ray_differentials", true);
   Vec2f film{50.5f, 50.5f};
   Ray ray = scene->camera->generateRay(film, {0.5f, 0.5f});
   RayHit rh;

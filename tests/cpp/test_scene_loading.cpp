@@ -57,13 +57,13 @@ TEST_CASE("Effects.OnlyWhatTheSceneCallsFor") {
     "materials":{"m":{"type":"phong","kd":0.5},"unused":{"type":"phong","kd":0,"kt":0.9}},
     "objects":[{"type":"sphere","material":"m"}]})");
   const Effects& e = scene->effects;
-  REQUIRE_FALSE(e.refraction);  // the kt material is not used by any object
-  REQUIRE_FALSE(e.reflection);
-  REQUIRE_FALSE(e.shadowRays[0]);
-  REQUIRE(e.ambient);
+  REQUIRE_FALSE(e.runs("refraction"));  // the kt material is not used by any object
+  REQUIRE_FALSE(e.runs("reflection"));
+  REQUIRE_FALSE(scene->shadowRays[0]);
+  REQUIRE(e.runs("ambient"));
   auto glass = test::scene(R"({"materials":{"g":{"type":"phong","kd":0,"kt":0.9}},"objects":[{"type":"sphere","material":"g"}]})");
-  REQUIRE(glass->effects.refraction);
-  REQUIRE(glass->effects.reflection);  // total internal reflection needs mirror rays
+  REQUIRE(glass->effects.runs("refraction"));
+  REQUIRE(glass->effects.runs("reflection"));  // total internal reflection needs mirror rays
 }
 
 TEST_CASE("Render.DeterministicAcrossThreadCounts") {

@@ -1,6 +1,7 @@
 """The whitted integrator's stopping rules, ray accounting and the effects that do or do
 not run: each count is predicted exactly from the contract and checked beside a control
 that shows the counter does move when the effect is there."""
+import re
 import json
 import math
 import os
@@ -220,7 +221,9 @@ def test_test_plugin_texture_renders():
 def test_plugin_with_wrong_abi_is_refused():
     out = run_plugin_child(gradient_scene("test_bad_abi"), build_dir() / "tests" / "plugins_bad_abi")
     assert "error" in out
-    assert "was built for plugin ABI 1003, this lancer has ABI 3" in out["error"]
+    found = re.search(r"was built for plugin ABI (\d+), this lancer has ABI (\d+); rebuild the plugin", out["error"])
+    assert found, out["error"]
+    assert int(found.group(1)) == int(found.group(2)) + 1000  # the bad plugin's offset
     assert "lancer_test_plugin_bad_abi" in out["error"]
 
 

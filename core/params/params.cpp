@@ -1,4 +1,4 @@
-#include "core/scene/params.h"
+#include "core/params/params.h"
 
 #include <cmath>
 

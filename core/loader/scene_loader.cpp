@@ -1,7 +1,8 @@
-#include "core/scene/scene_loader.h"
+#include "core/loader/scene_loader.h"
 
 #include <chrono>
 #include <optional>
+#include <set>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -10,7 +11,7 @@
 #include "core/error.h"
 #include "core/integrators/integrator.h"
 #include "core/lights/area_light.h"
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 
@@ -70,12 +71,48 @@ void requireTypes(const Params& root, Scene& scene) {
   eachEntry("materials", TypeCategory::Material);
   eachItem("lights", TypeCategory::Light);
   eachItem("objects", TypeCategory::Shape);
+  eachItem("passes", TypeCategory::Pass);
   if (root.has("integrator") && root.raw("integrator").is_object()) need(TypeCategory::Integrator, root.object("integrator"));
   if (root.has("accelerator") && root.raw("accelerator").is_object()) {
     Params ap = root.object("accelerator");
     if (ap.has("type") && ap.raw("type") != "embree") need(TypeCategory::Accelerator, ap);
   }
   if (root.has("camera") && root.raw("camera").is_object()) need(TypeCategory::Camera, root.object("camera"));
+}
+
+// The top-level "frame" (an integer; --frame N sets it), read before anything is built
+// so that every part sees it through the build context.
+int readFrame(const Json& json, const std::string& name) {
+  if (!json.is_object() || !json.contains("frame")) return 0;
+  Params root(json, name, "");
+  double f = root.number("frame");
+  if (f != std::floor(f) || std::abs(f) > 1e9) root.fail("frame", "expected an integer, got " + describeJson(json["frame"]));
+  return int(f);
+}
+
+// "passes": [{"type": ..., "name": ...}, ...] and the passes parts required while they
+// were built; a required pass whose name the scene lists already is not built twice.
+void buildPasses(const Params& root, RenderScene& scene, BuildContext& context) {
+  std::set<std::string> names;
+  auto add = [&](std::unique_ptr<Pass> pass, const Params& p, const std::string& name) {
+    pass->name = name;
+    pass->type = p.string("type");
+    pass->parameters = p.json().dump();
+    if (!names.insert(name).second) p.fail("name", "a pass named '" + name + "' is listed twice");
+    scene.passes.push_back(std::move(pass));
+  };
+  if (root.has("passes")) {
+    std::vector<Params> list = root.objects("passes");
+    for (size_t i = 0; i < list.size(); ++i) {
+      std::string name = list[i].string("name", "passes[" + std::to_string(i) + "]");
+      add(context.create<Pass>(TypeCategory::Pass, list[i]), list[i], name);
+    }
+  }
+  for (const BuildContext::RequiredPass& required : context.requiredPasses()) {
+    if (names.count(required.name)) continue;
+    Params p(required.spec, scene.name, required.requiredBy);
+    add(context.create<Pass>(TypeCategory::Pass, p), p, required.name);
+  }
 }
 
 void readFilm(const Params& p, FilmSettings& film) {
@@ -126,7 +163,7 @@ ShadingMode readShading(const Params& p) {
   return s == "flat" ? ShadingMode::Flat : (s == "gouraud" ? ShadingMode::Gouraud : ShadingMode::Phong);
 }
 
-void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& timer) {
+void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTimer& timer) {
   Params root(json, scene.name, "");
   if (root.has("lancer")) {
     int version = root.integer("lancer", kSceneFormatVersion, 1);
@@ -275,8 +312,11 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
       scene.lights.push_back(std::move(light));
     }
   }
+  buildPasses(root, scene, context);
+  root.ignore("frame");  // read before the build
   root.finish();
   scene.notes = context.notes();
+  scene.inputFiles = context.resolvedFiles();
   timer.end("build");
 
   scene.embree->commit();
@@ -344,23 +384,23 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
   *node = value;
 }
 
-std::unique_ptr<Scene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
+std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
                                      const std::filesystem::path& baseDir, const std::vector<std::string>& overrides) {
-  auto scene = std::make_unique<Scene>();
+  auto scene = std::make_unique<RenderScene>();
   scene->name = name;
   PhaseTimer timer(*scene);
   for (const std::string& o : overrides) applyOverride(json, o);
   scene->json = json;
   scene->hash = fnv1a(json.dump());
-  BuildContext context(name, baseDir);
+  scene->frame = readFrame(scene->json, name);
+  BuildContext context(name, baseDir, scene->frame);
   build(scene->json, *scene, context, timer);
-  scene->effects = analyseEffects(*scene);
-  scene->integrator->prepare(*scene);
+  analyseEffects(*scene, *scene->integrator);
   timer.end("analyse");
   return scene;
 }
 
-std::unique_ptr<Scene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides) {
+std::unique_ptr<RenderScene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides) {
   auto start = Clock::now();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open scene file");

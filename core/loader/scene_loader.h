@@ -1,5 +1,7 @@
-// Loading: JSON text -> typed, validated, built Scene, in the stages of DESIGN.md:
-// parse, resolve types (loading only the plugins named), build, analyse effects.
+// Loading: JSON text -> typed, validated, built Scene with its integrator, in the stages
+// of DESIGN.md: parse, resolve types (loading only the plugins named), build, analyse
+// effects. The loader is the top layer: it includes everything, nothing includes it
+// but the front ends (command line, Python, benchmarks). It runs no pass.
 // Every error is one line naming the file and the JSON path (or file and line).
 #pragma once
 #include <filesystem>
@@ -7,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/scene/scene.h"
+#include "core/render/render_scene.h"
 
 namespace lancer {
 
@@ -15,9 +17,9 @@ namespace lancer {
 constexpr int kSceneFormatVersion = 1;
 
 // overrides: "film.width=256", "objects[1].radius=0.5" (the value is JSON, or a bare string).
-std::unique_ptr<Scene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides = {});
+std::unique_ptr<RenderScene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides = {});
 // A scene given as JSON (from Python): paths inside are relative to baseDir; messages name `name`.
-std::unique_ptr<Scene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
+std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
                                      const std::filesystem::path& baseDir,
                                      const std::vector<std::string>& overrides = {});
 

@@ -1,7 +1,6 @@
-#include "core/scene/build_context.h"
+#include "core/plugin/build_context.h"
 
 #include "core/error.h"
-#include "core/textures/texture.h"
 
 namespace lancer {
 
@@ -22,7 +21,14 @@ std::filesystem::path BuildContext::resolveFile(const Params& params, const std:
     }
     params.fail(key, "file not found: " + shown.string());
   }
+  resolvedFiles_.push_back(path);
   return path;
+}
+
+void BuildContext::requirePass(const std::string& name, Json spec, const std::string& requiredBy) {
+  for (const RequiredPass& p : requiredPasses_)
+    if (p.name == name) return;
+  requiredPasses_.push_back({name, std::move(spec), requiredBy});
 }
 
 const Texture* BuildContext::texture(const Params& params, const std::string& key,
@@ -30,36 +36,6 @@ const Texture* BuildContext::texture(const Params& params, const std::string& ke
   auto it = textures_.find(name);
   if (it == textures_.end()) params.fail(key, "unknown texture '" + name + "'");
   return it->second;
-}
-
-namespace {
-
-// When params[key] is {"texture": NAME}: the texture, with its name in `name`; else null.
-const Texture* textureReference(const Params& params, const std::string& key, BuildContext& context,
-                                std::string& name) {
-  auto reference = params.textureReference(key);
-  if (!reference) return nullptr;
-  name = *reference;
-  return context.texture(params, key, name);
-}
-
-}  // namespace
-
-ColorInput readColorInput(const Params& params, const std::string& key, const Color& fallback,
-                          BuildContext& context) {
-  ColorInput input;
-  input.texture = textureReference(params, key, context, input.textureName);
-  if (!input.texture) input.value = params.color(key, fallback);
-  return input;
-}
-
-ScalarInput readScalarInput(const Params& params, const std::string& key, double fallback, bool positive,
-                            BuildContext& context) {
-  ScalarInput input;
-  input.texture = textureReference(params, key, context, input.textureName);
-  if (!input.texture)
-    input.value = float(positive ? params.positive(key, fallback) : params.nonNegative(key, fallback));
-  return input;
 }
 
 }  // namespace lancer

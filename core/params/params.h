@@ -29,6 +29,8 @@ class Params {
   std::string pathOf(const std::string& key) const;
   const std::string& path() const { return path_; }
   const std::string& file() const { return file_; }
+  // The whole object as given (cache keys of passes hash it).
+  const Json& json() const { return *json_; }
   // Throws Error("FILE: PATH.KEY: message"); key may be empty for the object itself.
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 

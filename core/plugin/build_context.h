@@ -1,6 +1,8 @@
 // BuildContext: what a factory may use while it builds its object from Params: paths
-// relative to the scene, the scene's textures, and the creation of nested typed
-// objects (an area light's shape, later a CSG tree's leaves) through the registry.
+// relative to the scene, the scene's textures, the frame being rendered, the creation of
+// nested typed objects (an area light's shape, a CSG tree's leaves) through the
+// registry, and the passes a part requires (a light's deep shadow map). It belongs to
+// the base layer: it knows the parts only by forward declaration.
 #pragma once
 #include <filesystem>
 #include <map>
@@ -9,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "core/geometry/shape.h"
+#include "core/math/vec.h"
 #include "core/plugin/plugin_loader.h"
 #include "core/plugin/registry.h"
-#include "core/scene/params.h"
+#include "core/params/params.h"
 
 namespace lancer {
 
@@ -22,7 +24,7 @@ class Shape;
 // An object that a factory asks the scene to add besides itself (an area light's
 // visible emitting surface).
 struct EmitterObject {
-  std::unique_ptr<Shape> shape;
+  std::shared_ptr<Shape> shape;  // shared: Shape is incomplete in this base-layer header
   Color radiance;
   bool twoSided = false;
   std::string name;
@@ -30,12 +32,28 @@ struct EmitterObject {
 
 class BuildContext {
  public:
-  BuildContext(std::string sceneName, std::filesystem::path baseDir)
-      : sceneName_(std::move(sceneName)), baseDir_(std::move(baseDir)) {}
+  BuildContext(std::string sceneName, std::filesystem::path baseDir, int frame = 0)
+      : sceneName_(std::move(sceneName)), baseDir_(std::move(baseDir)), frame_(frame) {}
 
   const std::string& sceneName() const { return sceneName_; }
+  // The scene's "frame" (default 0; --frame N): particle systems, growth, animation.
+  int frame() const { return frame_; }
   // The file named by params[key], relative to the scene; an Error if it does not exist.
+  // Every file resolved is recorded (cache keys of passes name the files a scene read).
   std::filesystem::path resolveFile(const Params& params, const std::string& key) const;
+  const std::vector<std::filesystem::path>& resolvedFiles() const { return resolvedFiles_; }
+
+  // A pass this part needs, built by the loader after every object as if the scene had
+  // listed it in "passes". `spec` is its JSON ({"type": ..., keys}); `name` is the name
+  // its result is kept under (parts read it back with scene.passResults.find<T>(name)).
+  // Requiring the same name twice builds it once.
+  void requirePass(const std::string& name, Json spec, const std::string& requiredBy);
+  struct RequiredPass {
+    std::string name;
+    Json spec;
+    std::string requiredBy;  // the JSON path of the part, for messages
+  };
+  const std::vector<RequiredPass>& requiredPasses() const { return requiredPasses_; }
 
   // Builds an object of a category from params["type"] (loading its plugin if needed)
   // and rejects the keys the factory did not read.
@@ -66,6 +84,9 @@ class BuildContext {
  private:
   std::string sceneName_;
   std::filesystem::path baseDir_;
+  int frame_ = 0;
+  mutable std::vector<std::filesystem::path> resolvedFiles_;
+  std::vector<RequiredPass> requiredPasses_;
   std::map<std::string, const Texture*> textures_;
   std::vector<EmitterObject> emitters_;
   std::vector<std::string> notes_;

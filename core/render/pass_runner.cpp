@@ -1,0 +1,40 @@
+#include "core/render/pass_runner.h"
+
+#include <chrono>
+
+#include "core/error.h"
+#include "core/passes/pass_cache.h"
+
+namespace lancer {
+
+std::vector<PassRecord> runPasses(const Scene& scene, RenderControl& control, int threads) {
+  std::vector<PassRecord> records;
+  for (size_t i = 0; i < scene.passes.size(); ++i) {
+    const Pass& pass = *scene.passes[i];
+    auto start = std::chrono::steady_clock::now();
+    PassRecord record{pass.name, pass.type, 0, pass.cacheable(), false, ""};
+    control.passIndex = int(i);
+    control.passDone = 0;
+    control.passTotal = 0;
+    std::unique_ptr<PassResult> result;
+    if (record.cacheable) {
+      record.key = pass.cacheKey(scene);
+      result = readCachedResult(pass, record.key);
+      record.reused = result != nullptr;
+    }
+    if (!result) {
+      PassContext context(control.cancel, control.passDone, control.passTotal, threads);
+      result = pass.run(scene, context);
+      if (control.cancel.load()) throw Cancelled();
+      if (!result) throw Error(scene.name + ": pass '" + pass.name + "' (" + pass.type + ") produced no result");
+      if (record.cacheable) writeCachedResult(pass, record.key, *result);
+    }
+    scene.passResults.put(pass.name, std::move(result));
+    record.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    records.push_back(record);
+  }
+  control.passIndex = -1;
+  return records;
+}
+
+}  // namespace lancer
