@@ -9,7 +9,7 @@ target_compile_definitions(lancer_tests PRIVATE LANCER_SOURCE_DIR="${CMAKE_SOURC
                                                 LANCER_BINARY_DIR="${CMAKE_BINARY_DIR}")
 include(Catch)
 catch_discover_tests(lancer_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                     PROPERTIES ENVIRONMENT "LANCER_TEST_PLUGIN_DIR=${CMAKE_BINARY_DIR}/tests/plugins;LANCER_TEXTURE_CACHE=${CMAKE_BINARY_DIR}/texture-cache")
+                     PROPERTIES ENVIRONMENT "LANCER_TEST_PLUGIN_DIR=${CMAKE_BINARY_DIR}/tests/plugins;LANCER_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
 
 # The minimal test plugin proves the plugin interface: it lives outside plugins/ and
 # is found through LANCER_PLUGIN_PATH. A twin built with a wrong ABI version proves the check.
@@ -18,8 +18,12 @@ lancer_add_plugin(NAME lancer_test_plugin DIR ${CMAKE_BINARY_DIR}/tests/plugins
 lancer_add_plugin(NAME lancer_test_plugin_bad_abi DIR ${CMAKE_BINARY_DIR}/tests/plugins_bad_abi
   TYPES texture:test_bad_abi SOURCES plugin/test_plugin.cpp)
 target_compile_definitions(lancer_plugin_lancer_test_plugin_bad_abi PRIVATE LANCER_TEST_WRONG_ABI=1)
+# Passes and declared effects from a plugin: a pass with progress, cancel and a cache,
+# and an integrator that reads its result and declares what it handles.
+lancer_add_plugin(NAME lancer_test_passes DIR ${CMAKE_BINARY_DIR}/tests/plugins
+  TYPES pass:test_busy integrator:test_pass_colour SOURCES plugin/test_passes.cpp)
 
 set(LANCER_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME pytest COMMAND ${LANCER_VENV_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(pytest PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  ENVIRONMENT "LANCER_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_BINARY_DIR}/python;LANCER_TEXTURE_CACHE=${CMAKE_BINARY_DIR}/texture-cache")
+  ENVIRONMENT "LANCER_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_BINARY_DIR}/python;LANCER_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")

@@ -87,7 +87,8 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   std::string noDirect = settings.maxDepth < 2 || !integrator.usesLighting()
                              ? (integrator.usesLighting() ? "max_depth " + std::to_string(settings.maxDepth) +
                                                                 " leaves no segment after the camera ray"
-                                                          : "the '" + settings.type + "' integrator traces camera rays only")
+                                                          : "the '" + settings.type + "' integrator traces camera rays only") +
+                                   " (no direct lighting)"
                              : "the '" + settings.type + "' integrator does no direct lighting";
   scene.shadowRays.assign(scene.lights.size(), 0);
   bool anyShadow = false;
@@ -100,7 +101,7 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
     } else if (light.isEnvironment() && !b.runs("next_event_estimation")) {
       why = "under '" + settings.type + "' an environment lights only the rays that leave the scene";
     } else if (!direct && !light.isEnvironment()) {
-      why = noDirect + " (no direct lighting)";
+      why = noDirect;
     } else if (!light.shadows) {
       why = "the light has shadows: false";
     } else if (castingShadows == 0) {

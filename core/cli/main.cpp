@@ -57,7 +57,11 @@ int renderCommand(const std::string& scenePath, const lancer::OutputPaths& paths
   });
   lancer::ProgressBar bar(isatty(STDERR_FILENO));
   while (!finished) {
-    bar.update(control.pixelsDone, control.pixelsTotal, effectiveSpp);
+    int pass = control.passIndex;
+    if (pass >= 0 && size_t(pass) < scene->passes.size())
+      bar.updatePass(scene->passes[size_t(pass)]->name, control.passDone, control.passTotal);
+    else
+      bar.update(control.pixelsDone, control.pixelsTotal, effectiveSpp);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   worker.join();

@@ -29,6 +29,17 @@ void ProgressBar::update(int64_t done, int64_t total, int spp) {
   drawn_ = true;
 }
 
+void ProgressBar::updatePass(const std::string& name, int64_t done, int64_t total) {
+  if (!interactive_) return;
+  if (total > 0)
+    std::fprintf(stderr, "\rpass %s: %3d%% (%lld/%lld)      ", name.c_str(), int(100.0 * double(done) / double(total)),
+                 static_cast<long long>(done), static_cast<long long>(total));
+  else
+    std::fprintf(stderr, "\rpass %s ...      ", name.c_str());
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
 void ProgressBar::finish() {
   if (drawn_) std::fprintf(stderr, "\r%80s\r", "");
 }

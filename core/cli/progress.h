@@ -11,6 +11,8 @@ class ProgressBar {
  public:
   explicit ProgressBar(bool interactive) : interactive_(interactive), start_(std::chrono::steady_clock::now()) {}
   void update(int64_t done, int64_t total, int spp);
+  // While a pass runs: its name and units done of total (total 0: not known yet).
+  void updatePass(const std::string& name, int64_t done, int64_t total);
   void finish();
 
  private:

@@ -42,7 +42,7 @@
 #include "core/geometry/shape.h"
 #include "core/plugin/build_context.h"
 #include "plugins/algebraic/ray_polynomial.h"
-#include "plugins/algebraic/surface_shape.h"
+#include "core/geometry/surface_shape.h"
 
 namespace lancer {
 

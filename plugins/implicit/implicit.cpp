@@ -54,7 +54,7 @@
 #include "core/plugin/registry.h"
 #include "core/geometry/shape.h"
 #include "core/plugin/build_context.h"
-#include "plugins/algebraic/surface_shape.h"
+#include "core/geometry/surface_shape.h"
 #include "plugins/implicit/expression.h"
 
 namespace lancer {

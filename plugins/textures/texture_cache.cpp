@@ -1,5 +1,7 @@
 #include "plugins/textures/texture_cache.h"
 
+#include "core/passes/pass_cache.h"
+
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
@@ -124,13 +126,10 @@ SourceImage inspectImage(const std::string& path) {
   return s;
 }
 
+// $LANCER_TEXTURE_CACHE, else textures/ in lancer's cache folder (core/passes/pass_cache.h).
 fs::path textureCacheDir() {
   if (const char* dir = std::getenv("LANCER_TEXTURE_CACHE"); dir && *dir) return dir;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
-    return fs::path(xdg) / "lancer" / "textures";
-  if (const char* home = std::getenv("HOME"); home && *home)
-    return fs::path(home) / ".cache" / "lancer" / "textures";
-  return fs::temp_directory_path() / "lancer-textures";
+  return cacheDir() / "textures";
 }
 
 PreparedTexture prepareTexture(const SourceImage& source, const Conversion& conversion) {

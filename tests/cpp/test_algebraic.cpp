@@ -14,7 +14,7 @@
 #include "core/math/float_error.h"
 #include "core/math/optics.h"
 #include "plugins/algebraic/ray_polynomial.h"
-#include "plugins/algebraic/surface_shape.h"
+#include "core/geometry/surface_shape.h"
 #include "test_helpers.h"
 
 using namespace lancer;

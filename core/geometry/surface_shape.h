@@ -1,7 +1,7 @@
 // SurfaceShape: what "algebraic", "torus" (plugin algebraic) and "implicit" (plugin
-// implicit) share: a surface F(p) = 0 in object space, clipped to an object-space box,
+// implicit) share, so it lives in core: a surface F(p) = 0 in object space, clipped to an object-space box,
 // placed by an affine transform, put into Embree as user geometry, and (when closed,
-// F < 0 inside) a Solid for CSG. Header-only so that both plugins compile it.
+// F < 0 inside) a Solid for CSG. Header-only: each plugin compiles its own copy.
 //
 // A world ray o + t d is taken to object space in double (O + t D, D = M^-1 d), the
 // direction made unit (u = D / |D|, sigma = t |D|), clipped to the box by the slab
