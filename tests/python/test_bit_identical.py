@@ -1,0 +1,55 @@
+"""Scenes that use no medium, pass or curve render bit for bit as they did before the
+core was opened for them (commit 8d76175): no new code runs on their paths.
+
+The hashes in tests/reference/bit_identical.json are of the RGB, alpha and AOV arrays
+of each scene in scenes/ at 48 x 36, 2 spp, rendered by that commit's build:
+
+    PYTHONPATH=<that build>/python python tests/python/test_bit_identical.py > tests/reference/bit_identical.json
+
+A change that is meant to alter images regenerates them the same way, and says so."""
+import hashlib
+import json
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+OVERRIDES = ["film.width=48", "film.height=36", "film.spp=2"]
+SCENES = sorted(p.stem for p in (ROOT / "scenes").glob("*.json"))
+
+
+def image_hash(lancer, name):
+    img = lancer.load(str(ROOT / "scenes" / f"{name}.json"), overrides=OVERRIDES).render(threads=2)
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(np.asarray(img), dtype=np.float32).tobytes())
+    for key in sorted(img.aovs):
+        h.update(key.encode())
+        h.update(np.ascontiguousarray(img.aovs[key], dtype=np.float32).tobytes())
+    return h.hexdigest()
+
+
+def reference():
+    return json.loads((ROOT / "tests" / "reference" / "bit_identical.json").read_text())
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_scene_renders_bit_for_bit_as_before(name):
+    import lancer
+    expected = reference()
+    assert name in expected, f"scenes/{name}.json is new: add its hash (see this file's docstring)"
+    assert image_hash(lancer, name) == expected[name]
+
+
+def test_the_hash_sees_one_ulp():
+    """Control: the hash of an image changed by one ulp in one channel differs."""
+    a = np.ones((4, 4, 3), np.float32)
+    b = a.copy()
+    b[2, 1, 0] = np.nextafter(np.float32(1), np.float32(2))
+    assert hashlib.sha256(a.tobytes()).hexdigest() != hashlib.sha256(b.tobytes()).hexdigest()
+
+
+if __name__ == "__main__":
+    import lancer
+    print(json.dumps({name: image_hash(lancer, name) for name in SCENES}, indent=1))
