@@ -56,13 +56,15 @@ nlohmann::ordered_json renderReport(const Scene& scene, const RenderResult& resu
   r["phases_seconds"]["passes"] = result.passSeconds;
   r["phases_seconds"]["render"] = result.seconds;
   auto& passes = r["passes"] = nlohmann::ordered_json::array();
-  for (const PassRecord& p : result.passes)
+  for (const PassRecord& p : result.passes) {
+    r["phases_seconds"]["pass " + p.name] = p.seconds;  // each pass is a phase of its own
     passes.push_back({{"name", p.name},
                       {"type", p.type},
                       {"seconds", p.seconds},
                       {"cacheable", p.cacheable},
                       {"reused", p.reused},
                       {"key", p.key}});
+  }
   const RayCounters& c = result.rays;
   uint64_t total = c.camera + c.shadow + c.reflection + c.refraction + c.transparency;
   r["rays"] = {{"camera", c.camera},         {"shadow", c.shadow},

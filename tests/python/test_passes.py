@@ -66,6 +66,7 @@ def test_pass_runs_in_the_render_and_its_result_reaches_the_integrator(lancer_cl
     assert p["name"] == "busy" and p["type"] == "test_busy"
     assert p["cacheable"] is True and p["reused"] is False and len(p["key"]) == 32
     assert p["seconds"] > 0 and report["phases_seconds"]["passes"] >= p["seconds"]
+    assert report["phases_seconds"]["pass busy"] == p["seconds"]
     rgb = np.asarray(lancer.read_image(str(out)))[..., :3]
     assert np.allclose(rgb[6, 8], [0.2, 0.4, 0.6], atol=1e-6)  # the sphere shows the pass's value
     assert np.allclose(rgb[0, 0], 0)
