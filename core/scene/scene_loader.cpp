@@ -208,7 +208,8 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
     // World vectors go to object space by the inverse's linear part; normals by the
     // transpose of the forward linear part (the inverse transpose of the inverse).
     const std::array<double, 16>& f = toWorld.matrix();
-    const std::array<double, 16>& inv = toWorld.inverse().matrix();
+    const Transform inverse = toWorld.inverse();  // held: matrix() refers into it
+    const std::array<double, 16>& inv = inverse.matrix();
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) {
         object.vectorToObject.m[3 * r + c] = float(inv[4 * r + c]);
