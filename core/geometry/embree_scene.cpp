@@ -1,11 +1,24 @@
 #include "core/geometry/embree_scene.h"
 
+#include <atomic>
 #include <cstring>
 #include <string>
 
 #include "core/error.h"
+#include "core/math/transform.h"
 
 namespace lancer {
+
+// One Embree device, shared by a scene and its prototypes: the first error Embree
+// reported on it, and its memory monitor's count.
+struct EmbreeScene::Device {
+  RTCDevice handle = nullptr;
+  std::string lastError;
+  std::atomic<int64_t> bytes{0}, peakBytes{0};
+  ~Device() {
+    if (handle) rtcReleaseDevice(handle);
+  }
+};
 
 namespace {
 
@@ -15,6 +28,40 @@ void recordEmbreeError(void* userPtr, RTCError code, const char* message) {
   if (code == RTC_ERROR_NONE) return;
   auto* last = static_cast<std::string*>(userPtr);
   if (last->empty()) *last = message ? message : "unknown error";
+}
+
+// Embree's memory monitor: called (from any thread) before each allocation with its
+// size and after each release with minus its size. Never refuses.
+template <typename DeviceT>
+bool countEmbreeMemory(void* userPtr, ssize_t bytes, bool) {
+  auto* device = static_cast<DeviceT*>(userPtr);
+  int64_t now = device->bytes.fetch_add(bytes) + bytes;
+  int64_t peak = device->peakBytes.load();
+  while (now > peak && !device->peakBytes.compare_exchange_weak(peak, now)) {
+  }
+  return true;
+}
+
+RTCGeometryType curveGeometryType(CurveBasis basis, CurveType type) {
+  switch (basis) {
+    case CurveBasis::Linear:
+      if (type == CurveType::Round) return RTC_GEOMETRY_TYPE_ROUND_LINEAR_CURVE;
+      if (type == CurveType::Flat) return RTC_GEOMETRY_TYPE_FLAT_LINEAR_CURVE;
+      break;  // Embree has no normal-oriented linear curve
+    case CurveBasis::Bezier:
+      return type == CurveType::Round  ? RTC_GEOMETRY_TYPE_ROUND_BEZIER_CURVE
+             : type == CurveType::Flat ? RTC_GEOMETRY_TYPE_FLAT_BEZIER_CURVE
+                                       : RTC_GEOMETRY_TYPE_NORMAL_ORIENTED_BEZIER_CURVE;
+    case CurveBasis::BSpline:
+      return type == CurveType::Round  ? RTC_GEOMETRY_TYPE_ROUND_BSPLINE_CURVE
+             : type == CurveType::Flat ? RTC_GEOMETRY_TYPE_FLAT_BSPLINE_CURVE
+                                       : RTC_GEOMETRY_TYPE_NORMAL_ORIENTED_BSPLINE_CURVE;
+    case CurveBasis::CatmullRom:
+      return type == CurveType::Round  ? RTC_GEOMETRY_TYPE_ROUND_CATMULL_ROM_CURVE
+             : type == CurveType::Flat ? RTC_GEOMETRY_TYPE_FLAT_CATMULL_ROM_CURVE
+                                       : RTC_GEOMETRY_TYPE_NORMAL_ORIENTED_CATMULL_ROM_CURVE;
+  }
+  throw Error("Embree: normal-oriented curves need a cubic basis (bezier, bspline or catmull_rom)");
 }
 
 inline void toRTCRay(const Ray& r, RTCRay& out) {
@@ -80,22 +127,41 @@ bool UserGeometry::occluded(uint32_t primId, const Ray& ray) const {
 }
 
 EmbreeScene::EmbreeScene(bool robust) : robust_(robust) {
-  device_ = rtcNewDevice(nullptr);
-  if (!device_) throw Error("Embree: cannot create a device");
-  rtcSetDeviceErrorFunction(device_, recordEmbreeError, &lastError_);
-  scene_ = rtcNewScene(device_);
+  device_ = std::make_shared<Device>();
+  device_->handle = rtcNewDevice(nullptr);
+  if (!device_->handle) throw Error("Embree: cannot create a device");
+  rtcSetDeviceErrorFunction(device_->handle, recordEmbreeError, &device_->lastError);
+  rtcSetDeviceMemoryMonitorFunction(device_->handle, countEmbreeMemory<Device>, device_.get());
+  scene_ = rtcNewScene(device_->handle);
+  rtcSetSceneFlags(scene_, robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+}
+
+EmbreeScene::EmbreeScene(std::shared_ptr<Device> device, bool robust)
+    : device_(std::move(device)), robust_(robust), isPrototype_(true) {
+  scene_ = rtcNewScene(device_->handle);
   rtcSetSceneFlags(scene_, robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
 }
 
 EmbreeScene::~EmbreeScene() {
   if (scene_) rtcReleaseScene(scene_);
-  if (device_) rtcReleaseDevice(device_);
+}
+
+RTCDevice EmbreeScene::device() const {
+  return device_->handle;
+}
+
+int64_t EmbreeScene::memoryBytes() const {
+  return device_->bytes.load();
+}
+int64_t EmbreeScene::peakMemoryBytes() const {
+  return device_->peakBytes.load();
 }
 
 uint32_t EmbreeScene::addTriangles(const std::vector<Vec3f>& positions,
                                    const std::vector<uint32_t>& indices, uint32_t mask) {
-  RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+  RTCGeometry geom = rtcNewGeometry(device_->handle, RTC_GEOMETRY_TYPE_TRIANGLE);
   // Embree reads vertex buffers with 16-byte loads: one float of padding at the end.
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float),
@@ -114,7 +180,7 @@ uint32_t EmbreeScene::addTriangles(const std::vector<Vec3f>& positions,
 
 uint32_t EmbreeScene::addUserGeometry(const UserGeometry* geometry, uint32_t primitiveCount,
                                       uint32_t mask) {
-  RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
+  RTCGeometry geom = rtcNewGeometry(device_->handle, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(geom, primitiveCount);
   rtcSetGeometryUserData(geom, const_cast<UserGeometry*>(geometry));
   rtcSetGeometryBoundsFunction(geom, userBounds, nullptr);
@@ -127,9 +193,76 @@ uint32_t EmbreeScene::addUserGeometry(const UserGeometry* geometry, uint32_t pri
   return id;
 }
 
+uint32_t EmbreeScene::addCurves(CurveBasis basis, CurveType type,
+                                const std::vector<CurveVertex>& controlPoints,
+                                const std::vector<uint32_t>& segmentStarts, const std::vector<Vec3f>* normals,
+                                uint32_t mask) {
+  RTCGeometryType geometryType = curveGeometryType(basis, type);
+  bool oriented = type == CurveType::NormalOriented;
+  if (oriented != (normals != nullptr))
+    throw Error(oriented ? "Embree: normal-oriented curves need one normal per control point"
+                         : "Embree: only normal-oriented curves take normals");
+  if (oriented && normals->size() != controlPoints.size())
+    throw Error("Embree: normal-oriented curves need one normal per control point (" +
+                std::to_string(controlPoints.size()) + "), got " + std::to_string(normals->size()));
+  uint32_t span = basis == CurveBasis::Linear ? 2 : 4;
+  for (uint32_t start : segmentStarts)
+    if (uint64_t(start) + span > controlPoints.size())
+      throw Error("Embree: a curve segment starting at control point " + std::to_string(start) + " needs " +
+                  std::to_string(span) + " points; there are " + std::to_string(controlPoints.size()));
+  RTCGeometry geom = rtcNewGeometry(device_->handle, geometryType);
+  auto* v = static_cast<CurveVertex*>(rtcSetNewGeometryBuffer(
+      geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, sizeof(CurveVertex), controlPoints.size()));
+  std::memcpy(v, controlPoints.data(), controlPoints.size() * sizeof(CurveVertex));
+  auto* i = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT,
+                                                           sizeof(uint32_t), segmentStarts.size()));
+  std::memcpy(i, segmentStarts.data(), segmentStarts.size() * sizeof(uint32_t));
+  if (oriented) {
+    // As vertex buffers, read with 16-byte loads: one float of padding at the end.
+    auto* n = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_NORMAL, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), normals->size() + 1));
+    std::memcpy(n, normals->data(), normals->size() * sizeof(Vec3f));
+  }
+  rtcSetGeometryMask(geom, mask);
+  rtcCommitGeometry(geom);
+  uint32_t id = rtcAttachGeometry(scene_, geom);
+  rtcReleaseGeometry(geom);
+  return id;
+}
+
+std::unique_ptr<EmbreeScene> EmbreeScene::newPrototype() const {
+  if (isPrototype_) throw Error("Embree: instances are single-level (a prototype cannot hold instances)");
+  return std::unique_ptr<EmbreeScene>(new EmbreeScene(device_, robust_));
+}
+
+uint32_t EmbreeScene::addInstance(const EmbreeScene& prototype, const Transform& toWorld, uint32_t mask) {
+  if (isPrototype_) throw Error("Embree: instances are single-level (a prototype cannot hold instances)");
+  if (prototype.device_ != device_)
+    throw Error("internal: an instance of a prototype from another Embree device");
+  if (!prototype.committed_) throw Error("internal: a prototype must be committed before it is instanced");
+  RTCGeometry geom = rtcNewGeometry(device_->handle, RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(geom, prototype.scene_);
+  const std::array<double, 16>& m = toWorld.matrix();
+  float rows[12];
+  for (int k = 0; k < 12; ++k) rows[k] = float(m[k]);
+  rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, rows);
+  rtcSetGeometryMask(geom, mask);
+  rtcCommitGeometry(geom);
+  uint32_t id = rtcAttachGeometry(scene_, geom);
+  rtcReleaseGeometry(geom);
+  return id;
+}
+
 void EmbreeScene::commit() {
   rtcCommitScene(scene_);
-  if (!lastError_.empty()) throw Error("Embree: " + lastError_);
+  committed_ = true;
+  if (!device_->lastError.empty()) throw Error("Embree: " + device_->lastError);
+}
+
+void EmbreeScene::interpolateCurve(uint32_t geomId, uint32_t primId, float u, float value[4],
+                                   float derivative[4]) const {
+  RTCGeometry geom = rtcGetGeometry(scene_, geomId);
+  rtcInterpolate1(geom, primId, u, 0.0f, RTC_BUFFER_TYPE_VERTEX, 0, value, derivative, nullptr, 4);
 }
 
 bool EmbreeScene::intersect(const Ray& ray, RayHit& hit) const {
@@ -147,6 +280,7 @@ bool EmbreeScene::intersect(const Ray& ray, RayHit& hit) const {
   hit.u = rh.hit.u;
   hit.v = rh.hit.v;
   hit.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+  hit.instId = rh.hit.instID[0];
   return true;
 }
 

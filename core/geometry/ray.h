@@ -38,6 +38,10 @@ struct RayHit {
   uint32_t primId = ~0u;
   float u = 0, v = 0;  // Embree's barycentric (or shape-defined) coordinates
   Vec3f ng;            // unnormalised geometric normal as Embree reports it
+  // On an instance: the instance's geometry id, and then geomId, primId, u, v and ng are
+  // those in the instanced prototype (ng in its space). kNoInstance otherwise.
+  uint32_t instId = kNoInstance;
+  static constexpr uint32_t kNoInstance = ~0u;
 };
 
 // A ray is valid for Embree when its numbers are finite and its interval non-empty;

@@ -29,7 +29,7 @@ class Accelerator;
 // The plugin interface version. Bump it whenever a class a plugin derives from or
 // calls into (Params, BuildContext, Shape, Material, Texture, Light, Integrator,
 // Camera, EmbreeScene) changes layout or virtual functions.
-constexpr int kPluginAbiVersion = 3;
+constexpr int kPluginAbiVersion = 4;
 
 enum class TypeCategory { Shape, Material, Texture, Light, Integrator, Camera, Accelerator };
 const char* categoryName(TypeCategory c);

@@ -4,6 +4,7 @@ that shows the counter does move when the effect is there."""
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -220,7 +221,8 @@ def test_test_plugin_texture_renders():
 def test_plugin_with_wrong_abi_is_refused():
     out = run_plugin_child(gradient_scene("test_bad_abi"), build_dir() / "tests" / "plugins_bad_abi")
     assert "error" in out
-    assert "was built for plugin ABI 1003, this lancer has ABI 3" in out["error"]
+    found = re.search(r"was built for plugin ABI (\d+), this lancer has ABI (\d+)", out["error"])
+    assert found and int(found.group(1)) == int(found.group(2)) + 1000, out["error"]
     assert "lancer_test_plugin_bad_abi" in out["error"]
 
 
