@@ -18,6 +18,10 @@ lancer_add_plugin(NAME lancer_test_plugin DIR ${CMAKE_BINARY_DIR}/tests/plugins
 lancer_add_plugin(NAME lancer_test_plugin_bad_abi DIR ${CMAKE_BINARY_DIR}/tests/plugins_bad_abi
   TYPES texture:test_bad_abi SOURCES plugin/test_plugin.cpp)
 target_compile_definitions(lancer_plugin_lancer_test_plugin_bad_abi PRIVATE LANCER_TEST_WRONG_ABI=1)
+# A test-only curve shape (Embree's native curves from inline points): not part of the
+# scene contract, found like the test plugin through LANCER_PLUGIN_PATH.
+lancer_add_plugin(NAME lancer_test_curves DIR ${CMAKE_BINARY_DIR}/tests/plugins
+  TYPES shape:test_curves SOURCES plugin/test_curves.cpp)
 
 set(LANCER_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME pytest COMMAND ${LANCER_VENV_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)

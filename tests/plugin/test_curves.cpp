@@ -1,0 +1,254 @@
+// "test_curves": Embree's native curves from inline control points. A test-only shape
+// (not part of the scene contract): it exercises EmbreeScene::addCurves and the curve
+// maths of core/geometry/curves.h, on which the future "hair" plugin builds.
+//
+//   {"type": "test_curves", "basis": "bezier", "curve": "round",
+//    "points": [-1, 0, 0,  -0.3, 0.5, 0,  0.3, -0.5, 0,  1, 0, 0], "radius": 0.05}
+//
+// Keys:
+//   basis    "linear" (default), "bezier", "bspline" or "catmull_rom": how the points make
+//            the centre line (formulas in core/geometry/curves.h).
+//   curve    "round" (default, a tube), "flat" (a ribbon facing the ray) or
+//            "normal_oriented" (a ribbon facing `normals`; cubic bases only).
+//   points   a flat list of x, y, z control points.
+//   radius   one positive number (default 0.05), or `radii`: one per point.
+//   normals  normal_oriented only (required there): one x, y, z per point.
+//   strands  optional list of point counts, one per strand, summing to the number of
+//            points (default: one strand of every point). A strand of n points has n - 1
+//            linear segments, (n - 1) / 3 bezier segments (n = 3k + 1), n - 3 bspline
+//            segments, and for catmull_rom n - 1 segments: the shape duplicates the first
+//            and last point of each strand so that the curve passes through all n
+//            (Catmull-Rom reaches only the middle two points of a segment).
+//   transform the usual list; rotations, uniform scales and translations only (radii
+//            scale with it).
+//
+// The hit (core/geometry/curves.h): uv = (u in the segment, h across the curve in
+// [-1, 1]), dpdu the tangent, primId the segment (counted over all strands). area() sums
+// 2 pi r |c'| du (round) or 2 r |c'| du (ribbons) per segment; sampleArea is uniform up to
+// the piecewise-linear table of 16 steps per segment it draws u from (a test shape: good
+// enough for an emitting strand, not exact).
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/geometry/curves.h"
+#include "core/geometry/shape.h"
+#include "core/math/float_error.h"
+#include "core/plugin/registry.h"
+#include "core/scene/build_context.h"
+
+LANCER_PLUGIN()
+
+namespace lancer {
+namespace {
+
+constexpr int kSampleSteps = 16;
+
+class TestCurves final : public Shape {
+ public:
+  TestCurves(CurveBasis basis, CurveType type, std::vector<CurveVertex> points, std::vector<Vec3f> normals,
+             std::vector<uint32_t> segments, const Transform& toWorld)
+      : basis_(basis),
+        type_(type),
+        points_(std::move(points)),
+        normals_(std::move(normals)),
+        segments_(std::move(segments)),
+        toObject_(toWorld.inverse()),
+        identity_(toWorld.isIdentity()) {
+    // Area per segment, and per segment a table of the arc-length-times-radius integral
+    // at kSampleSteps + 1 values of u, for sampling.
+    for (uint32_t start : segments_) {
+      totalArea_ += curveSegmentArea(basis_, type_, &points_[start]);
+      areaCdf_.push_back(totalArea_);
+      double sum = 0;
+      steps_.push_back(0);
+      CurvePoint prev = evaluateCurve(basis_, &points_[start], 0);
+      for (int k = 1; k <= kSampleSteps; ++k) {
+        CurvePoint c = evaluateCurve(basis_, &points_[start], double(k) / kSampleSteps);
+        sum += 0.5 * (prev.radius * length(prev.dpdu) + c.radius * length(c.dpdu)) / kSampleSteps;
+        steps_.push_back(float(sum));
+        prev = c;
+      }
+    }
+  }
+
+  uint32_t attach(EmbreeScene& scene, uint32_t mask) override {
+    return scene.addCurves(basis_, type_, points_, segments_,
+                           type_ == CurveType::NormalOriented ? &normals_ : nullptr, mask);
+  }
+
+  SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const override {
+    SurfaceHit s = curveSurfaceHit(basis_, type_, &points_[segments_[hit.primId]], ray, hit);
+    if (!identity_) s.objectP = toObject_.point(s.p);
+    return s;
+  }
+
+  float area() const override { return float(totalArea_); }
+
+  SurfaceSample sampleArea(Vec2f u, float uPick) const override {
+    double target = double(uPick) * totalArea_;
+    size_t k = std::min<size_t>(std::upper_bound(areaCdf_.begin(), areaCdf_.end(), target) - areaCdf_.begin(),
+                                segments_.size() - 1);
+    // u along the segment by the table (linear between its steps).
+    const float* table = &steps_[k * (kSampleSteps + 1)];
+    float goal = u.x * table[kSampleSteps];
+    int step = int(std::upper_bound(table, table + kSampleSteps + 1, goal) - table) - 1;
+    step = std::clamp(step, 0, kSampleSteps - 1);
+    float width = table[step + 1] - table[step];
+    double along = (step + (width > 0 ? (goal - table[step]) / width : 0.5f)) / kSampleSteps;
+    const CurveVertex* cp = &points_[segments_[k]];
+    CurvePoint c = evaluateCurve(basis_, cp, along);
+    Vec3d t = normalize(c.dpdu), a, b;
+    Vec3f tf(t), af, bf;
+    orthonormalBasis(tf, af, bf);
+    a = Vec3d(af), b = Vec3d(bf);
+    SurfaceSample s;
+    Vec3d p, n;
+    if (type_ == CurveType::Round) {
+      double phi = 2 * M_PI * u.y;
+      n = a * std::cos(phi) + b * std::sin(phi);
+      p = c.p + n * c.radius;
+    } else {
+      if (type_ == CurveType::NormalOriented) {
+        // The ribbon turned by the normal of the segment's nearest control point.
+        uint32_t nearest = uint32_t(std::lround(along * (curveSpan(basis_) - 1)));
+        Vec3d across = cross(Vec3d(normals_[segments_[k] + nearest]), t);
+        if (length(across) > 0) {
+          a = normalize(across);
+          b = cross(t, a);
+        }
+      }
+      n = b;
+      p = c.p + a * ((2.0 * u.y - 1.0) * c.radius);
+    }
+    s.p = Vec3f(p);
+    s.n = Vec3f(normalize(n));
+    s.pError = abs(s.p) * gamma(4) + Vec3f(float(kCurveHitError * c.radius));
+    return s;
+  }
+
+  std::string describe() const override {
+    size_t n = segments_.size();
+    return "curves: " + std::to_string(n) + " " + curveTypeName(type_) + " " + curveBasisName(basis_) +
+           (n == 1 ? " segment" : " segments");
+  }
+
+ private:
+  CurveBasis basis_;
+  CurveType type_;
+  std::vector<CurveVertex> points_;
+  std::vector<Vec3f> normals_;
+  std::vector<uint32_t> segments_;
+  Transform toObject_;
+  bool identity_;
+  double totalArea_ = 0;
+  std::vector<double> areaCdf_;
+  std::vector<float> steps_;
+};
+
+std::vector<Vec3f> readTriples(const Params& params, const std::string& key) {
+  std::vector<double> v = params.numbers(key);
+  if (v.empty() || v.size() % 3 != 0) params.fail(key, "expected a non-empty flat list of x, y, z triples");
+  std::vector<Vec3f> out(v.size() / 3);
+  for (size_t i = 0; i < out.size(); ++i)
+    out[i] = Vec3f(float(v[3 * i]), float(v[3 * i + 1]), float(v[3 * i + 2]));
+  return out;
+}
+
+std::unique_ptr<Shape> makeTestCurves(const Params& params, BuildContext&) {
+  std::string basisName = params.choice("basis", {"linear", "bezier", "bspline", "catmull_rom"}, "linear");
+  std::string typeName = params.choice("curve", {"round", "flat", "normal_oriented"}, "round");
+  CurveBasis basis = basisName == "linear"    ? CurveBasis::Linear
+                     : basisName == "bezier"  ? CurveBasis::Bezier
+                     : basisName == "bspline" ? CurveBasis::BSpline
+                                              : CurveBasis::CatmullRom;
+  CurveType type = typeName == "round"  ? CurveType::Round
+                   : typeName == "flat" ? CurveType::Flat
+                                        : CurveType::NormalOriented;
+  if (type == CurveType::NormalOriented && basis == CurveBasis::Linear)
+    params.fail("curve", "normal_oriented curves need a cubic basis (bezier, bspline or catmull_rom)");
+
+  std::vector<Vec3f> positions = readTriples(params, "points");
+  std::vector<float> radii(positions.size(), 0.05f);
+  if (params.has("radii")) {
+    if (params.has("radius")) params.fail("radii", "give either 'radius' or 'radii', not both");
+    std::vector<double> r = params.numbers("radii");
+    if (r.size() != positions.size())
+      params.fail("radii", "expected " + std::to_string(positions.size()) + " radii (one per point), got " +
+                               std::to_string(r.size()));
+    for (size_t i = 0; i < r.size(); ++i) {
+      if (!(r[i] > 0)) params.fail("radii", "expected positive radii");
+      radii[i] = float(r[i]);
+    }
+  } else {
+    std::fill(radii.begin(), radii.end(), float(params.positive("radius", 0.05)));
+  }
+  std::vector<Vec3f> normals;
+  if (type == CurveType::NormalOriented) {
+    if (!params.has("normals"))
+      params.fail("normals", "normal_oriented curves need 'normals' (one per point)");
+    normals = readTriples(params, "normals");
+    if (normals.size() != positions.size())
+      params.fail("normals", "expected " + std::to_string(positions.size()) +
+                                 " normals (one per point), got " + std::to_string(normals.size()));
+  } else if (params.has("normals")) {
+    params.fail("normals", "only normal_oriented curves take normals");
+  }
+
+  std::vector<uint32_t> counts;
+  if (params.has("strands")) {
+    size_t sum = 0;
+    for (double c : params.numbers("strands")) {
+      if (!(c >= 1) || c != std::floor(c)) params.fail("strands", "expected positive integer point counts");
+      counts.push_back(uint32_t(c));
+      sum += size_t(c);
+    }
+    if (sum != positions.size())
+      params.fail("strands", "the strands hold " + std::to_string(sum) + " points; 'points' has " +
+                                 std::to_string(positions.size()));
+  } else {
+    counts.push_back(uint32_t(positions.size()));
+  }
+
+  Transform toWorld = readTransform(params, "transform");
+  double scale = 1;
+  if (!toWorld.isSimilarity(&scale))
+    params.fail("transform", "curves take only rotations, uniform scales and translations");
+
+  std::vector<CurveVertex> points;
+  std::vector<Vec3f> outNormals;
+  std::vector<uint32_t> segments;
+  uint32_t first = 0;
+  for (size_t s = 0; s < counts.size(); ++s) {
+    std::vector<CurveVertex> strand;
+    std::vector<Vec3f> strandNormals;
+    for (uint32_t i = first; i < first + counts[s]; ++i) {
+      strand.push_back({toWorld.point(positions[i]), float(radii[i] * scale)});
+      if (!normals.empty()) strandNormals.push_back(normalize(toWorld.normal(normals[i])));
+    }
+    if (basis == CurveBasis::CatmullRom) {  // through every point: duplicate the ends
+      strand = catmullRomWithEnds(strand);
+      strandNormals = catmullRomWithEnds(strandNormals);
+    }
+    if (!strandSegments(basis, uint32_t(points.size()), uint32_t(strand.size()), segments)) {
+      std::string need = basis == CurveBasis::Linear    ? "at least 2 points"
+                         : basis == CurveBasis::Bezier  ? "3k + 1 points (k >= 1)"
+                         : basis == CurveBasis::BSpline ? "at least 4 points"
+                                                        : "at least 2 points";
+      params.fail(params.has("strands") ? "strands" : "points",
+                  "strand " + std::to_string(s) + " has " + std::to_string(counts[s]) + " points; a " +
+                      basisName + " strand needs " + need);
+    }
+    points.insert(points.end(), strand.begin(), strand.end());
+    outNormals.insert(outNormals.end(), strandNormals.begin(), strandNormals.end());
+    first += counts[s];
+  }
+  return std::make_unique<TestCurves>(basis, type, std::move(points), std::move(outNormals),
+                                      std::move(segments), toWorld);
+}
+
+}  // namespace
+
+LANCER_REGISTER_TYPE(Shape, "test_curves", makeTestCurves);
+
+}  // namespace lancer
