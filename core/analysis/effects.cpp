@@ -46,11 +46,11 @@ Effects analyseEffects(const Scene& scene) {
   size_t castingShadows = 0;
   std::set<std::string> reflective, transmissive, transparent, textured, emissive, gouraud, gouraudFallback;
   std::set<std::string> bumped, cutout;
-  for (const SceneObject& o : scene.objects) {
+  scene.forEachSurface([&](const SceneObject& o) {  // instances count by their prototypes' objects
     used.insert(o.material);
     if (o.castsShadows) ++castingShadows;
     if (o.shading == ShadingMode::Gouraud) (o.shape->triangleMesh() ? gouraud : gouraudFallback).insert(o.name);
-  }
+  });
   for (const Material* m : used) {
     std::string label = m->name.empty() ? "(unnamed)" : m->name;
     if (!m->kr.isZero()) reflective.insert(label);

@@ -1,6 +1,6 @@
 // lancer's command line:
-//   lancer render SCENE -o OUT.exr [--preview OUT.png] [--spp N] [--threads N] [--set KEY=VALUE ...]
-//   lancer info SCENE [--set KEY=VALUE ...]
+//   lancer render SCENE -o OUT.exr [--preview OUT.png] [--spp N] [--threads N] [--frame N] [--set KEY=VALUE ...]
+//   lancer info SCENE [--frame N] [--set KEY=VALUE ...]
 //   lancer bench accuracy SCENE [--out DIR] [--spp 1,4,16,64] [--max-depth 2,3,5,8]
 //        [--min-contribution 0,0.01,0.1] [--integrators whitted,path] [--reference-spp N]
 //        [--reference-max-depth N] [--scale F] [--threads N] [--set KEY=VALUE ...]
@@ -103,8 +103,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string scenePath;
   lancer::OutputPaths paths;
-  int spp = 0, threads = 0;
+  int spp = 0, threads = 0, frame = 0;
   std::vector<std::string> overrides;
+  // --frame N is --set frame=N (after the other --set, so it wins).
+  std::vector<CLI::Option*> frameOptions;
+  const char* frameHelp = "the frame to render (the scene's \"frame\"; same as --set frame=N)";
 
   auto* render = app.add_subcommand("render", "render a scene to an image");
   render->add_option("scene", scenePath, "scene file (JSON)")->required();
@@ -114,10 +117,12 @@ int main(int argc, char** argv) {
   render->add_option("--spp", spp, "samples per pixel (overrides film.spp)")->check(CLI::PositiveNumber);
   render->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   render->add_option("--set", overrides, "override a scene value, e.g. film.width=256");
+  frameOptions.push_back(render->add_option("--frame", frame, frameHelp)->check(CLI::NonNegativeNumber));
 
   auto* info = app.add_subcommand("info", "print the scene analysis and report without rendering");
   info->add_option("scene", scenePath, "scene file (JSON)")->required();
   info->add_option("--set", overrides, "override a scene value, e.g. film.width=256");
+  frameOptions.push_back(info->add_option("--frame", frame, frameHelp)->check(CLI::NonNegativeNumber));
 
   auto* bench = app.add_subcommand("bench", "benchmarks");
   bench->require_subcommand(1);
@@ -135,12 +140,19 @@ int main(int argc, char** argv) {
   accuracy->add_option("--scale", sweep.scale, "film resolution factor")->check(CLI::PositiveNumber);
   accuracy->add_option("--threads", sweep.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   accuracy->add_option("--set", sweep.overrides, "override a scene value, e.g. film.width=256");
+  frameOptions.push_back(accuracy->add_option("--frame", frame, frameHelp)->check(CLI::NonNegativeNumber));
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+
+  for (CLI::Option* option : frameOptions)
+    if (option->count()) {
+      overrides.push_back("frame=" + std::to_string(frame));
+      sweep.overrides.push_back("frame=" + std::to_string(frame));
+    }
 
   struct sigaction action {};
   action.sa_handler = onInterrupt;

@@ -48,7 +48,7 @@ void computeFootprint(const SurfaceHit& hit, const RayDifferential& differential
 
 ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& differential,
                    const RayHit& rh) {
-  const SceneObject& object = scene.objects[rh.geomId];
+  const SceneObject& object = scene.objectOf(rh);
   ShadedHit s{&object, object.shape->surfaceHit(ray, rh)};  // the hit built in place
   const Material& m = *object.material;
   SurfaceHit& hit = s.hit;

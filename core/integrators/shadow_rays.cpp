@@ -30,7 +30,7 @@ float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pErro
   for (int segment = 0; segment < 64; ++segment) {
     RayHit rh;
     if (!intersectSurface(scene, r, rh)) return transmittance;
-    const SceneObject& object = scene.objects[rh.geomId];
+    const SceneObject& object = scene.objectOf(rh);
     const Transparency& transparency = object.material->transparency;
     if (!scene.effects.transparentShadows || !transparency.enabled()) return 0;
     SurfaceHit hit = object.shape->surfaceHit(r, rh);

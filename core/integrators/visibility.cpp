@@ -57,7 +57,7 @@ bool cutsOut(const SceneObject& object, const SurfaceHit& hit) {
 // rh holds the closest hit along ray; skips the cut-out ones.
 bool continuePastCutouts(const Scene& scene, Ray& ray, RayHit& rh) {
   for (int crossed = 0; crossed < kMaxCutouts; ++crossed) {
-    const SceneObject& object = scene.objects[rh.geomId];
+    const SceneObject& object = scene.objectOf(rh);
     if (!object.material->alpha.enabled()) return true;
     SurfaceHit hit = object.shape->surfaceHit(ray, rh);
     if (!cutsOut(object, hit)) return true;

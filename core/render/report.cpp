@@ -32,7 +32,8 @@ nlohmann::ordered_json sceneReport(const Scene& scene) {
                    {"integrator", scene.integratorSettings.type},
                    {"max_depth", scene.integratorSettings.maxDepth},
                    {"min_contribution", scene.integratorSettings.minContribution},
-                   {"accelerator", scene.accelerator ? scene.accelerator->describe() : "none"}};
+                   {"accelerator", scene.accelerator ? scene.accelerator->describe() : "none"},
+                   {"frame", scene.frame}};
   r["objects"] = scene.objects.size();
   r["lights"] = scene.lights.size();
   auto& effects = r["effects"] = nlohmann::ordered_json::array();

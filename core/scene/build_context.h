@@ -18,6 +18,7 @@ namespace lancer {
 
 class Texture;
 class Shape;
+struct Prototype;
 
 // An object that a factory asks the scene to add besides itself (an area light's
 // visible emitting surface).
@@ -54,6 +55,23 @@ class BuildContext {
   void setTexture(const std::string& name, const Texture* texture) { textures_[name] = texture; }
   const Texture* texture(const Params& params, const std::string& key, const std::string& name) const;
 
+  // The prototypes built so far (core/scene/instances.h), by name; null when unknown.
+  void setPrototype(const std::string& name, Prototype* prototype) { prototypes_[name] = prototype; }
+  Prototype* prototype(const std::string& name) const {
+    auto it = prototypes_.find(name);
+    return it == prototypes_.end() ? nullptr : it->second;
+  }
+  std::vector<std::string> prototypeNames() const {
+    std::vector<std::string> names;
+    for (const auto& entry : prototypes_) names.push_back(entry.first);
+    return names;
+  }
+
+  // The frame being rendered (the scene's "frame", --frame on the command line; default
+  // 0): particle systems, growth and animation read it here.
+  int frame() const { return frame_; }
+  void setFrame(int frame) { frame_ = frame; }
+
   void addEmitter(EmitterObject object) { emitters_.push_back(std::move(object)); }
   std::vector<EmitterObject> takeEmitters() { return std::move(emitters_); }
 
@@ -67,6 +85,8 @@ class BuildContext {
   std::string sceneName_;
   std::filesystem::path baseDir_;
   std::map<std::string, const Texture*> textures_;
+  std::map<std::string, Prototype*> prototypes_;
+  int frame_ = 0;
   std::vector<EmitterObject> emitters_;
   std::vector<std::string> notes_;
   std::map<std::string, std::set<std::string>> pluginTypes_;

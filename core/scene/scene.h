@@ -24,6 +24,8 @@ enum class PixelFilter { Box, Gaussian };
 
 struct SceneObject {
   std::string name;  // as given, or "objects[i]"
+  std::string path;  // where it was declared: "objects[2]", "prototypes.tree[0]" (messages)
+  std::string type;  // its "type": "mesh", "test_curves", "instance"
   std::unique_ptr<Shape> shape;
   const Material* material = nullptr;
   ShadingMode shading = ShadingMode::Phong;
@@ -34,6 +36,19 @@ struct SceneObject {
   // object space (solid textures, box projections). Identity without a transform.
   Linear3 vectorToObject, normalToObject;
   bool hasTransform = false;
+  // An instance ("type": "instance", core/scene/instances.h) has no surface and no
+  // material of its own: it holds one object per object of its prototype (index = that
+  // object's geometry id in the prototype's Embree scene), with the prototype object's
+  // material and a shape that carries the instance's transform. Empty otherwise.
+  std::vector<SceneObject> instanced;
+};
+
+// A prototype ("prototypes": {"tree": [objects...]}): objects built once into an Embree
+// scene of their own, which instance objects place.
+struct Prototype {
+  std::string name;
+  std::unique_ptr<EmbreeScene> embree;
+  std::vector<SceneObject> objects;  // index = geometry id in embree
 };
 
 struct FilmSettings {
@@ -86,6 +101,8 @@ struct Scene {
   std::unique_ptr<Accelerator> pluginAccelerator;  // when the scene asks for another one
   const Accelerator* accelerator = nullptr;   // what integrators trace: one of the two
   std::vector<SceneObject> objects;  // index = Embree geometry id
+  std::vector<std::unique_ptr<Prototype>> prototypes;
+  int frame = 0;  // the frame being rendered ("frame", --frame)
   std::vector<std::unique_ptr<Light>> lights;
   std::vector<std::unique_ptr<Material>> materials;
   std::vector<std::unique_ptr<Texture>> textures;
@@ -100,6 +117,21 @@ struct Scene {
   std::vector<std::string> notes;
   std::map<std::string, double> phaseSeconds;  // parse, plugins, build, ...
   std::vector<std::string> phaseOrder;
+
+  // The object a hit lies on: objects[geomId], or for a hit on an instance, the
+  // instanced object of the prototype (its shape gives world-space hits).
+  const SceneObject& objectOf(const RayHit& hit) const {
+    if (hit.instId == RayHit::kNoInstance) return objects[hit.geomId];
+    return objects[hit.instId].instanced[hit.geomId];
+  }
+  // Every object with a surface: the objects, each instance replaced by its instanced objects.
+  template <typename F>
+  void forEachSurface(F&& f) const {
+    for (const SceneObject& o : objects) {
+      if (o.type != "instance") f(o);
+      for (const SceneObject& i : o.instanced) f(i);
+    }
+  }
 };
 
 }  // namespace lancer

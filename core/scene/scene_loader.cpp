@@ -11,6 +11,7 @@
 #include "core/integrators/integrator.h"
 #include "core/lights/area_light.h"
 #include "core/scene/build_context.h"
+#include "core/scene/instances.h"
 
 namespace lancer {
 
@@ -134,6 +135,8 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
       root.fail("lancer", "the scene has format version " + std::to_string(version) + ", this lancer reads version " +
                               std::to_string(kSceneFormatVersion));
   }
+  context.setFrame(root.integer("frame", 0, 0));
+  scene.frame = context.frame();
   requireTypes(root, scene);
   timer.end("plugins");
 
@@ -225,12 +228,14 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
     scene.objects.push_back(std::move(object));
   };
 
-  if (root.has("objects")) {
-    std::vector<Params> list = root.objects("objects");
+  for (ObjectGroup& group : objectGroups(root, scene, context)) {  // the prototypes' objects, then "objects"
+    const std::vector<Params>& list = group.items;
     for (size_t i = 0; i < list.size(); ++i) {
       const Params& op = list[i];
       SceneObject object;
-      object.name = op.string("name", "objects[" + std::to_string(i) + "]");
+      object.name = op.string("name", group.path + "[" + std::to_string(i) + "]");
+      object.path = op.path();
+      object.type = op.string("type");
       if (op.has("material")) {
         std::string m = op.string("material");
         auto it = materials.find(m);
@@ -249,7 +254,11 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
       else if (object.shading == ShadingMode::Gouraud && object.material->normalPerturbation.enabled())
         context.note(object.name + ": its material perturbs the normal, which has no per-vertex value; shading gouraud "
                                    "lights it per hit (as phong)");
-      attach(std::move(object));
+      expandInstance(op, object);
+      if (group.prototype)
+        addToPrototype(group, std::move(object), op, context);
+      else
+        attach(std::move(object));
     }
   }
 
@@ -261,7 +270,7 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
     auto material = std::make_unique<EmitterMaterial>(emitter.radiance, emitter.twoSided);
     material->name = emitter.name.empty() ? "(area light)" : emitter.name;
     SceneObject object;
-    object.name = material->name;
+    object.name = object.path = material->name;
     object.shape = std::move(emitter.shape);
     object.material = material.get();
     scene.materials.push_back(std::move(material));

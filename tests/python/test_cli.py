@@ -90,6 +90,21 @@ def test_info_takes_overrides(lancer_cli):
     assert json.loads(r.stdout)["settings"]["width"] == 64
 
 
+def test_frame_flag_is_set_frame(lancer_cli):
+    """--frame N is --set frame=N, applied after the other --set; the report names the frame."""
+    def frame(*args):
+        r = run(lancer_cli, "info", str(WHITTED), *args)
+        assert r.returncode == 0, r.stderr
+        return json.loads(r.stdout)["settings"]["frame"]
+    assert frame() == 0  # control: the default
+    assert frame("--frame", "7") == 7
+    assert frame("--set", "frame=3") == 3
+    assert frame("--frame", "5", "--set", "frame=3") == 5
+    r = run(lancer_cli, "info", str(WHITTED), "--set", "frame=-1")
+    assert r.returncode == 1
+    assert r.stderr == f"lancer: {WHITTED}: frame: expected an integer >= 0, got -1\n"
+
+
 @pytest.mark.parametrize("assignment, message", [
     ("film.widht=10", "scenes/whitted.json: film.widht: unknown key"),
     ("objects[7].radius=1", "--set objects[7].radius=1: objects[7] is not an existing list entry"),

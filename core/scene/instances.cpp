@@ -1,0 +1,271 @@
+#include "core/scene/instances.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/geometry/surface_derivatives.h"
+#include "core/math/float_error.h"
+#include "core/plugin/registry.h"
+
+namespace lancer {
+
+namespace {
+
+// An instance's placement: to world and back, in double.
+struct InstanceTransform {
+  explicit InstanceTransform(const Transform& t) : toWorld(t), toObject(t.inverse()) {}
+  Transform toWorld, toObject;
+
+  // M^T v for the linear part M of toWorld: world normals to (unnormalised) prototype normals.
+  Vec3d transposeTimes(const Vec3d& v) const {
+    const std::array<double, 16>& m = toWorld.matrix();
+    return {m[0] * v.x + m[4] * v.y + m[8] * v.z, m[1] * v.x + m[5] * v.y + m[9] * v.z,
+            m[2] * v.x + m[6] * v.y + m[10] * v.z};
+  }
+
+  // The point p (error box e) of the prototype's space in world space. The bound adds to
+  // |M| e the rounding of the product to float and the difference between this double
+  // transform and the float one Embree traces with: gamma(4) (|M| |p| + |translation|).
+  // (p and e by value: the outputs may be the inputs.)
+  void point(const Vec3f p, const Vec3f e, Vec3f& pWorld, Vec3f& eWorld) const {
+    const std::array<double, 16>& m = toWorld.matrix();
+    pWorld = Vec3f(toWorld.point(Vec3d(p)));
+    for (int r = 0; r < 3; ++r) {
+      double propagated = 0, magnitude = std::abs(m[4 * r + 3]);
+      for (int c = 0; c < 3; ++c) {
+        propagated += std::abs(m[4 * r + c]) * double(e[c]);
+        magnitude += std::abs(m[4 * r + c]) * std::abs(double(p[c]));
+      }
+      eWorld[r] = float(propagated + double(gamma(4)) * magnitude);
+    }
+  }
+
+  // The unit normal and its derivatives in world space: n = N m / |N m| with N the
+  // inverse transpose, so dn = unitVectorDerivative(N m, N dm).
+  Vec3f unitNormal(const Vec3f& n) const {
+    Vec3d w = toWorld.normal(Vec3d(n));
+    double len = length(w);
+    return len > 0 ? Vec3f(w / len) : n;
+  }
+  Vec3f normalDerivative(const Vec3f& n, const Vec3f& dn) const {
+    if (isBlack(dn)) return dn;
+    return Vec3f(unitVectorDerivative(toWorld.normal(Vec3d(n)), toWorld.normal(Vec3d(dn))));
+  }
+
+  void hitToWorld(SurfaceHit& s) const {
+    point(s.p, s.pError, s.p, s.pError);
+    s.dndu = normalDerivative(s.ns, s.dndu);
+    s.dndv = normalDerivative(s.ns, s.dndv);
+    s.ng = unitNormal(s.ng);
+    s.ns = unitNormal(s.ns);
+    s.dpdu = toWorld.vector(s.dpdu);
+    s.dpdv = toWorld.vector(s.dpdv);
+  }
+};
+
+// The shape of an instanced object: the prototype object's shape, seen through the
+// instance's transform.
+class InstancedShape final : public Shape {
+ public:
+  InstancedShape(const Shape* shape, const InstanceTransform* transform) : shape_(shape), xf_(transform) {}
+
+  uint32_t attach(EmbreeScene&, uint32_t) override {
+    throw Error("internal: an instanced object is attached through its instance");
+  }
+
+  SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const override {
+    SurfaceHit s = shape_->surfaceHit(toPrototype(ray), hit);
+    xf_->hitToWorld(s);
+    return s;
+  }
+
+  void addDerivatives(const RayHit& hit, SurfaceHit& s) const override {
+    // The prototype's shape reads its own hit (ng, ns, p): give it the hit in its space.
+    SurfaceHit local = s;
+    local.p = xf_->toObject.point(s.p);
+    local.ng = Vec3f(normalize(xf_->transposeTimes(Vec3d(s.ng))));
+    local.ns = Vec3f(normalize(xf_->transposeTimes(Vec3d(s.ns))));
+    local.dpdu = local.dpdv = local.dndu = local.dndv = Vec3f(0.f);
+    shape_->addDerivatives(hit, local);
+    // Shapes that fill them in surfaceHit leave them alone here: s has them already.
+    if (isBlack(local.dpdu) && isBlack(local.dpdv) && isBlack(local.dndu) && isBlack(local.dndv)) return;
+    s.dpdu = xf_->toWorld.vector(local.dpdu);
+    s.dpdv = xf_->toWorld.vector(local.dpdv);
+    s.dndu = xf_->normalDerivative(local.ns, local.dndu);
+    s.dndv = xf_->normalDerivative(local.ns, local.dndv);
+  }
+
+  // Exact under rotations, uniform scales and translations; under other transforms the
+  // area scales by |det|^(2/3) on average only (instances are not area lights).
+  float area() const override {
+    double scale = 1;
+    if (!xf_->toWorld.isSimilarity(&scale)) scale = std::cbrt(std::abs(xf_->toWorld.determinant()));
+    return float(shape_->area() * scale * scale);
+  }
+
+  SurfaceSample sampleArea(Vec2f u, float uPick) const override {
+    SurfaceSample s = shape_->sampleArea(u, uPick);
+    xf_->point(s.p, s.pError, s.p, s.pError);
+    s.n = xf_->unitNormal(s.n);
+    return s;
+  }
+
+  std::string describe() const override { return shape_->describe(); }
+
+ private:
+  Ray toPrototype(const Ray& ray) const {
+    Ray local = ray;
+    local.origin = xf_->toObject.point(ray.origin);
+    local.direction = xf_->toObject.vector(ray.direction);
+    return local;
+  }
+
+  const Shape* shape_;
+  const InstanceTransform* xf_;
+};
+
+// The shape of an instance object: it attaches the Embree instance. Its hits are resolved
+// to the instanced objects by Scene::objectOf, never by this shape.
+class InstanceShape final : public Shape {
+ public:
+  InstanceShape(Prototype* prototype, const Transform& toWorld) : prototype_(prototype), xf_(toWorld) {}
+
+  uint32_t attach(EmbreeScene& scene, uint32_t mask) override {
+    if (!prototype_->embree->committed()) prototype_->embree->commit();
+    return scene.addInstance(*prototype_->embree, xf_.toWorld, mask);
+  }
+  SurfaceHit surfaceHit(const Ray&, const RayHit&) const override {
+    throw Error("internal: a hit on an instance is resolved by Scene::objectOf");
+  }
+  float area() const override { return 0; }
+  SurfaceSample sampleArea(Vec2f, float) const override {
+    throw Error("internal: an instance is not an area light");
+  }
+  std::string describe() const override {
+    size_t n = prototype_->objects.size();
+    return "instance of prototype '" + prototype_->name + "', " + std::to_string(n) +
+           (n == 1 ? " object" : " objects");
+  }
+
+  const Prototype& prototype() const { return *prototype_; }
+  const InstanceTransform& transform() const { return xf_; }
+
+ private:
+  Prototype* prototype_;
+  InstanceTransform xf_;
+};
+
+std::unique_ptr<Shape> makeInstance(const Params& params, BuildContext& context) {
+  std::string name = params.string("prototype");
+  Prototype* prototype = context.prototype(name);
+  if (!prototype) {
+    std::string known;
+    for (const std::string& n : context.prototypeNames()) known += (known.empty() ? "'" : ", '") + n + "'";
+    params.fail("prototype",
+                "unknown prototype '" + name + "' (" +
+                    (known.empty() ? std::string("the scene has no \"prototypes\"") : "known: " + known) +
+                    ")");
+  }
+  return std::make_unique<InstanceShape>(prototype, readTransform(params, "transform"));
+}
+
+// Row-major 3x3 products, in double, rounded once.
+Linear3 product(const double a[9], const double b[9]) {
+  Linear3 out;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      double sum = 0;
+      for (int k = 0; k < 3; ++k) sum += a[3 * r + k] * b[3 * k + c];
+      out.m[3 * r + c] = float(sum);
+    }
+  return out;
+}
+
+}  // namespace
+
+LANCER_REGISTER_TYPE(Shape, "instance", makeInstance);
+
+std::vector<ObjectGroup> objectGroups(const Params& root, Scene& scene, BuildContext& context) {
+  std::vector<ObjectGroup> groups;
+  if (root.has("prototypes")) {
+    Params table = root.object("prototypes");
+    for (const std::string& name : table.keys()) {
+      auto prototype = std::make_unique<Prototype>();
+      prototype->name = name;
+      prototype->embree = scene.embree->newPrototype();
+      ObjectGroup group;
+      group.path = table.pathOf(name);
+      group.items = table.objects(name);
+      group.prototype = prototype.get();
+      context.setPrototype(name, prototype.get());
+      scene.prototypes.push_back(std::move(prototype));
+      groups.push_back(std::move(group));
+    }
+  }
+  ObjectGroup objects;
+  objects.path = "objects";
+  if (root.has("objects")) objects.items = root.objects("objects");
+  groups.push_back(std::move(objects));
+  return groups;
+}
+
+void addToPrototype(ObjectGroup& group, SceneObject object, const Params& params, BuildContext& context) {
+  if (dynamic_cast<const InstanceShape*>(object.shape.get()))
+    params.fail("type", "a prototype cannot hold instances (instancing is single-level)");
+  if (!isBlack(object.material->emission))
+    params.fail(params.has("material") ? "material" : "",
+                "emitting materials are not supported inside prototypes (instances are not area lights)");
+  if (object.shading == ShadingMode::Gouraud) {
+    context.note(object.name + ": shading gouraud inside a prototype is lit per hit (as phong)");
+    object.shading = ShadingMode::Phong;
+  }
+  Prototype& prototype = *group.prototype;
+  uint32_t mask = kSecondaryRayMask | (object.visibleToCamera ? kCameraRayMask : 0u) |
+                  (object.castsShadows ? kShadowRayMask : 0u);
+  object.geomId = object.shape->attach(*prototype.embree, mask);
+  if (object.geomId != prototype.objects.size())
+    throw Error("internal: Embree geometry ids are not sequential");
+  prototype.objects.push_back(std::move(object));
+}
+
+void expandInstance(const Params& params, SceneObject& object) {
+  auto* instance = dynamic_cast<const InstanceShape*>(object.shape.get());
+  if (!instance) return;
+  if (params.has("material"))
+    params.fail("material", "an instance takes the materials of its prototype's objects; give them there");
+  if (params.has("shading"))
+    params.fail("shading", "an instance takes the shading of its prototype's objects");
+  const InstanceTransform& xf = instance->transform();
+  // World vectors to the prototype's space by the inverse's linear part; world normals by
+  // the transpose of the forward one (as the loader's own object transforms).
+  double toPrototype[9], normalToPrototype[9];
+  const std::array<double, 16>& f = xf.toWorld.matrix();
+  const std::array<double, 16>& inv = xf.toObject.matrix();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      toPrototype[3 * r + c] = inv[4 * r + c];
+      normalToPrototype[3 * r + c] = f[4 * c + r];
+    }
+  const Prototype& prototype = instance->prototype();
+  object.instanced.reserve(prototype.objects.size());
+  for (const SceneObject& p : prototype.objects) {
+    SceneObject o;
+    o.name = object.name + " > " + p.name;
+    o.path = p.path;
+    o.type = p.type;
+    o.shape = std::make_unique<InstancedShape>(p.shape.get(), &xf);
+    o.material = p.material;
+    o.shading = p.shading;
+    o.visibleToCamera = object.visibleToCamera && p.visibleToCamera;
+    o.castsShadows = object.castsShadows && p.castsShadows;
+    o.geomId = p.geomId;
+    double vectors[9], normals[9];
+    for (int k = 0; k < 9; ++k) vectors[k] = p.vectorToObject.m[k], normals[k] = p.normalToObject.m[k];
+    o.vectorToObject = product(vectors, toPrototype);
+    o.normalToObject = product(normals, normalToPrototype);
+    o.hasTransform = true;
+    object.instanced.push_back(std::move(o));
+  }
+}
+
+}  // namespace lancer
