@@ -446,7 +446,7 @@ class Bvh final : public Accelerator {
   explicit Bvh(const BuildSettings& s) : s_(s) {}
 
   void build(const Scene& scene) override {
-    geometry_ = SceneGeometry::gather(scene);
+    geometry_ = SceneGeometry::gather(scene, "bvh");
     const size_t n = geometry_.prims.size();
     if (n >= (1u << 26)) throw Error("bvh: more than 2^26 primitives");
     std::vector<Ref> refs(n);

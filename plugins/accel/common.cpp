@@ -14,7 +14,22 @@ uint32_t objectMask(bool visibleToCamera, bool castsShadows) {
   return kSecondaryRayMask | (visibleToCamera ? kCameraRayMask : 0u) | (castsShadows ? kShadowRayMask : 0u);
 }
 
-SceneGeometry SceneGeometry::gather(const Scene& scene) {
+namespace {
+
+void refuseUntraceable(const Scene& scene, const char* accelerator) {
+  for (const SceneObject& o : scene.objects) {
+    if (o.shape->triangleMesh() || o.shape->userGeometry()) continue;
+    std::string type = o.type.empty() ? std::string() : "'" + o.type + "' (" + o.shape->describe() + ")";
+    throw Error(scene.name + ": " + (o.path.empty() ? o.name : o.path) + ": the '" + accelerator +
+                "' accelerator cannot trace " + (type.empty() ? o.shape->describe() : type) +
+                "; use \"accelerator\": {\"type\": \"embree\"}");
+  }
+}
+
+}  // namespace
+
+SceneGeometry SceneGeometry::gather(const Scene& scene, const char* accelerator) {
+  refuseUntraceable(scene, accelerator);
   SceneGeometry g;
   g.userByGeom.assign(scene.objects.size(), nullptr);
   size_t total = 0;
@@ -61,9 +76,6 @@ SceneGeometry SceneGeometry::gather(const Scene& scene) {
         g.bounds.push_back(b);
         ++g.userPrimitives;
       }
-    } else {
-      throw Error("accel: object '" + o.name + "' (" + o.shape->describe() +
-                  ") exposes neither triangles nor user geometry; only Embree can trace it");
     }
   }
   for (const Box& b : g.bounds) g.sceneBounds.extend(b);

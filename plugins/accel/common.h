@@ -95,7 +95,10 @@ struct SceneGeometry {
   float maxAbsCoordinate = 0;  // of the scene bounds
   float diagonal = 0;          // of the scene bounds
 
-  static SceneGeometry gather(const Scene& scene);
+  // Refuses (an Error naming the scene file, the object's JSON path and its shape) a
+  // scene holding any object that is neither triangles nor user geometry: curves,
+  // instances, whatever only Embree can trace. `accelerator` names the type in the message.
+  static SceneGeometry gather(const Scene& scene, const char* accelerator);
   // Margin by which cells are enlarged when primitives are registered in them, and the
   // absolute part of the early-exit tolerance (world units).
   float cellMargin() const;

@@ -50,7 +50,7 @@ class Grid final : public Accelerator {
   explicit Grid(const GridSettings& s) : s_(s), id_(newAcceleratorId()) {}
 
   void build(const Scene& scene) override {
-    g_ = SceneGeometry::gather(scene);
+    g_ = SceneGeometry::gather(scene, "grid");
     cellStart_.clear();
     refs_.clear();
     if (g_.prims.empty()) return;

@@ -90,7 +90,7 @@ class Octree final : public Accelerator {
   explicit Octree(const OctreeSettings& s) : s_(s), id_(newAcceleratorId()) {}
 
   void build(const Scene& scene) override {
-    g_ = SceneGeometry::gather(scene);
+    g_ = SceneGeometry::gather(scene, "octree");
     tree_ = Tree();
     if (g_.prims.empty()) return;
     margin_ = g_.cellMargin();

@@ -906,3 +906,37 @@ TEST_CASE("Accel.GrazingHitsAreKept") {
     CHECK(a->occluded(ray));
   }
 }
+
+// The plugin accelerators refuse, in one line naming the file, the object's JSON path and
+// its shape, a scene holding curves or instances. Control: the same accelerators load the
+// scene without them, and Embree loads the scene with them.
+// (The test_curves plugin is found through the plugin path test_curves.cpp sets up.)
+TEST_CASE("Accel.RefusesWhatItCannotTrace") {
+  auto load = [](const Json& json) { return loadSceneJson(json, "test", LANCER_SOURCE_DIR); };
+  const char* curve =
+      R"({"type": "test_curves", "basis": "bezier", "points": [-1, 0, 0, -0.3, 0.5, 0, 0.3, -0.5, 0, 1, 0, 0]})";
+  for (const char* accelerator : {"bvh", "octree", "grid"}) {
+    INFO(accelerator);
+    Json withCurve = Json::parse(std::string(R"({"accelerator": {"type": ")") + accelerator + R"("},
+      "objects": [{"type": "sphere"}, {"type": "quad", "corner": [0,0,0], "edge_u": [1,0,0], "edge_v": [0,1,0]}, )" +
+                                 curve + "]}");
+    REQUIRE_THROWS_WITH(load(withCurve),
+                        std::string("test: objects[2]: the '") + accelerator +
+                            "' accelerator cannot trace 'test_curves' (curves: 1 round bezier segment); "
+                            "use \"accelerator\": {\"type\": \"embree\"}");
+    Json withInstance = Json::parse(std::string(R"({"accelerator": {"type": ")") + accelerator + R"("},
+      "prototypes": {"tree": [{"type": "sphere"}]},
+      "objects": [{"type": "sphere"}, {"name": "oak", "type": "instance", "prototype": "tree"}]})");
+    REQUIRE_THROWS_WITH(load(withInstance),
+                        std::string("test: objects[1]: the '") + accelerator +
+                            "' accelerator cannot trace 'instance' (instance of prototype 'tree', "
+                            "1 object); use \"accelerator\": {\"type\": \"embree\"}");
+    // Controls.
+    withCurve["objects"].erase(2);
+    REQUIRE_NOTHROW(load(withCurve));
+    withInstance["objects"].erase(1);
+    REQUIRE_NOTHROW(load(withInstance));
+  }
+  REQUIRE_NOTHROW(
+      load(Json::parse(std::string(R"({"accelerator": {"type": "embree"}, "objects": [)") + curve + "]}")));
+}

@@ -105,6 +105,32 @@ def test_frame_flag_is_set_frame(lancer_cli):
     assert r.stderr == f"lancer: {WHITTED}: frame: expected an integer >= 0, got -1\n"
 
 
+def test_plugin_accelerator_refuses_curves(lancer_cli, out_dir, build_dir):
+    """A plugin accelerator given a scene it cannot trace (here the test-only curves) fails
+    in one line naming the file, the object's JSON path and its shape; the same scene with
+    Embree renders (control)."""
+    scene = out_dir / "curves.json"
+    scene.write_text(json.dumps({
+        "film": {"width": 16, "height": 12, "spp": 1},
+        "camera": {"type": "perspective", "position": [0, 0, 4], "look_at": [0, 0, 0]},
+        "accelerator": {"type": "octree"},
+        "objects": [{"type": "sphere", "radius": 0.3},
+                    {"type": "test_curves", "basis": "catmull_rom", "curve": "flat",
+                     "points": [-1, 0, 0, 0, 0.5, 0, 1, 0, 0], "radius": 0.05}]}))
+    env = dict(os.environ, LANCER_PLUGIN_PATH=str(build_dir / "tests" / "plugins"))
+    image = out_dir / "c.exr"
+    r = subprocess.run([str(lancer_cli), "render", "curves.json", "-o", str(image)], cwd=out_dir, env=env,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1
+    assert r.stderr == ("lancer: curves.json: objects[1]: the 'octree' accelerator cannot trace 'test_curves' "
+                        "(curves: 2 flat catmull_rom segments); use \"accelerator\": {\"type\": \"embree\"}\n")
+    assert not image.exists()
+    r = subprocess.run([str(lancer_cli), "render", "curves.json", "-o", str(image), "--set", "accelerator.type=embree"],
+                       cwd=out_dir, env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert image.exists()
+
+
 @pytest.mark.parametrize("assignment, message", [
     ("film.widht=10", "scenes/whitted.json: film.widht: unknown key"),
     ("objects[7].radius=1", "--set objects[7].radius=1: objects[7] is not an existing list entry"),
