@@ -22,6 +22,10 @@ target_compile_definitions(lancer_plugin_lancer_test_plugin_bad_abi PRIVATE LANC
 # and an integrator that reads its result and declares what it handles.
 lancer_add_plugin(NAME lancer_test_passes DIR ${CMAKE_BINARY_DIR}/tests/plugins
   TYPES pass:test_busy integrator:test_pass_colour SOURCES plugin/test_passes.cpp)
+# A test-only curve shape (Embree's native curves from inline points): not part of the
+# scene contract, found like the test plugin through LANCER_PLUGIN_PATH.
+lancer_add_plugin(NAME lancer_test_curves DIR ${CMAKE_BINARY_DIR}/tests/plugins
+  TYPES shape:test_curves SOURCES plugin/test_curves.cpp)
 
 set(LANCER_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME pytest COMMAND ${LANCER_VENV_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)

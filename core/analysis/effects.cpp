@@ -58,11 +58,11 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   std::vector<const Material*> usedInOrder;
   std::vector<std::string> gouraud, gouraudFallback;
   size_t castingShadows = 0;
-  for (const SceneObject& o : scene.objects) {
+  scene.forEachSurface([&](const SceneObject& o) {  // instances count by their prototypes' objects
     if (used.insert(o.material).second) usedInOrder.push_back(o.material);
     if (o.castsShadows) ++castingShadows;
     if (o.shading == ShadingMode::Gouraud) (o.shape->triangleMesh() ? gouraud : gouraudFallback).push_back(quoted(o.name));
-  }
+  });
 
   EffectsBuilder b;
   declareReportEntries(b, scene, gouraudFallback);

@@ -12,6 +12,7 @@
 #include "core/integrators/integrator.h"
 #include "core/lights/area_light.h"
 #include "core/plugin/build_context.h"
+#include "core/scene/instances.h"
 
 namespace lancer {
 
@@ -78,16 +79,6 @@ void requireTypes(const Params& root, Scene& scene) {
     if (ap.has("type") && ap.raw("type") != "embree") need(TypeCategory::Accelerator, ap);
   }
   if (root.has("camera") && root.raw("camera").is_object()) need(TypeCategory::Camera, root.object("camera"));
-}
-
-// The top-level "frame" (an integer; --frame N sets it), read before anything is built
-// so that every part sees it through the build context.
-int readFrame(const Json& json, const std::string& name) {
-  if (!json.is_object() || !json.contains("frame")) return 0;
-  Params root(json, name, "");
-  double f = root.number("frame");
-  if (f != std::floor(f) || std::abs(f) > 1e9) root.fail("frame", "expected an integer, got " + describeJson(json["frame"]));
-  return int(f);
 }
 
 // "passes": [{"type": ..., "name": ...}, ...] and the passes parts required while they
@@ -171,6 +162,8 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
       root.fail("lancer", "the scene has format version " + std::to_string(version) + ", this lancer reads version " +
                               std::to_string(kSceneFormatVersion));
   }
+  context.setFrame(root.integer("frame", 0, 0));
+  scene.frame = context.frame();
   requireTypes(root, scene);
   timer.end("plugins");
 
@@ -245,7 +238,8 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
     // World vectors go to object space by the inverse's linear part; normals by the
     // transpose of the forward linear part (the inverse transpose of the inverse).
     const std::array<double, 16>& f = toWorld.matrix();
-    const std::array<double, 16>& inv = toWorld.inverse().matrix();
+    const Transform inverse = toWorld.inverse();  // held: matrix() refers into it
+    const std::array<double, 16>& inv = inverse.matrix();
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) {
         object.vectorToObject.m[3 * r + c] = float(inv[4 * r + c]);
@@ -261,12 +255,14 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
     scene.objects.push_back(std::move(object));
   };
 
-  if (root.has("objects")) {
-    std::vector<Params> list = root.objects("objects");
+  for (ObjectGroup& group : objectGroups(root, scene, context)) {  // the prototypes' objects, then "objects"
+    const std::vector<Params>& list = group.items;
     for (size_t i = 0; i < list.size(); ++i) {
       const Params& op = list[i];
       SceneObject object;
-      object.name = op.string("name", "objects[" + std::to_string(i) + "]");
+      object.name = op.string("name", group.path + "[" + std::to_string(i) + "]");
+      object.path = op.path();
+      object.type = op.string("type");
       if (op.has("material")) {
         std::string m = op.string("material");
         auto it = materials.find(m);
@@ -285,7 +281,11 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
       else if (object.shading == ShadingMode::Gouraud && object.material->normalPerturbation.enabled())
         context.note(object.name + ": its material perturbs the normal, which has no per-vertex value; shading gouraud "
                                    "lights it per hit (as phong)");
-      attach(std::move(object));
+      expandInstance(op, object);
+      if (group.prototype)
+        addToPrototype(group, std::move(object), op, context);
+      else
+        attach(std::move(object));
     }
   }
 
@@ -297,7 +297,7 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
     auto material = std::make_unique<EmitterMaterial>(emitter.radiance, emitter.twoSided);
     material->name = emitter.name.empty() ? "(area light)" : emitter.name;
     SceneObject object;
-    object.name = material->name;
+    object.name = object.path = material->name;
     object.shape = std::move(emitter.shape);
     object.material = material.get();
     scene.materials.push_back(std::move(material));
@@ -313,7 +313,6 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
     }
   }
   buildPasses(root, scene, context);
-  root.ignore("frame");  // read before the build
   root.finish();
   scene.notes = context.notes();
   scene.inputFiles = context.resolvedFiles();
@@ -392,8 +391,7 @@ std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const st
   for (const std::string& o : overrides) applyOverride(json, o);
   scene->json = json;
   scene->hash = fnv1a(json.dump());
-  scene->frame = readFrame(scene->json, name);
-  BuildContext context(name, baseDir, scene->frame);
+  BuildContext context(name, baseDir);
   build(scene->json, *scene, context, timer);
   analyseEffects(*scene, *scene->integrator);
   timer.end("analyse");

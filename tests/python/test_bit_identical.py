@@ -6,7 +6,9 @@ of each scene in scenes/ at 48 x 36, 2 spp, rendered by that commit's build:
 
     PYTHONPATH=<that build>/python python tests/python/test_bit_identical.py > tests/reference/bit_identical.json
 
-A change that is meant to alter images regenerates them the same way, and says so."""
+A change that is meant to alter images regenerates them the same way, and says so. So
+far: `textures` after the fix of a dangling reference in the loader's object-space maps
+(104cd71; the solid textures' footprints on transformed objects), made by that commit."""
 import hashlib
 import json
 import pathlib
