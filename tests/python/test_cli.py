@@ -3,7 +3,9 @@ Python side's interruption and progress reporting."""
 import json
 import os
 import pathlib
+import pty
 import re
+import select
 import shutil
 import signal
 import subprocess
@@ -198,23 +200,41 @@ def test_bad_command_line(lancer_cli, out_dir, args):
 
 
 def test_sigint_stops_render_without_output(lancer_cli, out_dir):
+    # stderr on a terminal, so that the progress bar shows when the render is running:
+    # a fixed sleep would race with a slow start on a loaded machine.
+    master, slave = pty.openpty()
     proc = subprocess.Popen(
         [str(lancer_cli), "render", str(WHITTED), "-o", str(out_dir / "X.exr"), "--preview", str(out_dir / "X.png"),
-         *LONG], cwd=out_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+         *LONG], cwd=out_dir, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    seen = b""
     try:
-        time.sleep(1.0)  # loaded (about 0.3 s) and rendering
-        assert proc.poll() is None, "the render finished before it could be interrupted"
+        deadline = time.monotonic() + 60
+        while b"%" not in seen:  # the bar: "[####------] 12%  ..."
+            assert proc.poll() is None, "the render finished before it could be interrupted"
+            assert time.monotonic() < deadline, seen
+            if select.select([master], [], [], 0.1)[0]:
+                seen += os.read(master, 4096)
         proc.send_signal(signal.SIGINT)
         sent = time.monotonic()
-        stdout, stderr = proc.communicate(timeout=5)
+        proc.wait(timeout=5)
         elapsed = time.monotonic() - sent
+        while select.select([master], [], [], 0.1)[0]:
+            try:
+                chunk = os.read(master, 4096)
+            except OSError:
+                break
+            if not chunk:
+                break
+            seen += chunk
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == 130, stderr
+        os.close(master)
+    assert proc.returncode == 130, seen
     assert elapsed < 1.0, f"took {elapsed:.2f} s to stop"
-    assert stderr == "lancer: interrupted; no output written\n"
+    assert seen.decode().replace("\r", "\n").strip().splitlines()[-1] == "lancer: interrupted; no output written"
     assert list(out_dir.iterdir()) == []  # no image, preview, report or temporary
 
 
