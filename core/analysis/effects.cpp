@@ -2,6 +2,7 @@
 
 #include "core/integrators/integrator.h"
 #include "core/lights/environment_light.h"
+#include "core/media/medium.h"
 
 #include <set>
 #include <sstream>
@@ -28,6 +29,46 @@ std::string lightLabel(const Light& light, size_t index) {
   std::string label = "lights[" + std::to_string(index) + "] (" + light.type;
   if (!light.name.empty()) label += " '" + light.name + "'";
   return label + ")";
+}
+
+// --- media: kept in one function, to move to the media's own declared effect ---
+// Runs under path when the camera or an object names a medium; under whitted (and aov)
+// media count as vacuum, and null surfaces are cut-outs for every ray.
+Effect analyseMedia(const Scene& scene) {
+  Effect e{"media", false, ""};
+  std::set<std::string> used, boundaries;
+  auto use = [&](MediumId id, const std::string& where) {
+    if (id != kVacuum) used.insert("'" + scene.medium(id)->name + "' " + where);
+  };
+  use(scene.cameraMedium, "around the camera");
+  for (const SceneObject& o : scene.objects) {
+    use(o.interior, "inside " + o.name);
+    use(o.exterior, "outside " + o.name);
+    if (o.material->nullSurface) boundaries.insert(o.name);
+  }
+  const std::string& type = scene.integratorSettings.type;
+  if (scene.media.empty()) {
+    e.why = "the scene declares no media";
+  } else if (used.empty()) {
+    e.why = std::to_string(scene.media.size()) + " medium(s) declared, but neither the camera nor an object names one";
+  } else if (type != "path") {
+    e.why = "under '" + type + "' media count as vacuum (only path tracks them)";
+  } else {
+    e.runs = true;
+    std::string list;
+    size_t i = 0;
+    for (const std::string& u : used) {
+      if (i++ == 4) {
+        list += ", and " + std::to_string(used.size() - 4) + " more";
+        break;
+      }
+      list += (list.empty() ? "" : ", ") + u;
+    }
+    e.why = list + ": null-collision tracking against the majorant, ratio tracking on shadow rays, MIS with phase sampling";
+  }
+  if (!boundaries.empty())
+    e.why += "; null surfaces " + quotedList(boundaries) + (e.runs ? " are medium boundaries" : " are passed as cut-outs");
+  return e;
 }
 
 }  // namespace
@@ -182,6 +223,9 @@ Effects analyseEffects(const Scene& scene) {
                     !path ? "the path integrator's termination"
                           : (roulette ? "from the 4th segment on, and below min_contribution (unbiased)"
                                       : "max_depth <= 3: every path runs to its end")});
+  Effect media = analyseMedia(scene);
+  e.media = media.runs;
+  e.list.push_back(media);
   e.depthOfField = scene.camera->hasLens();
   e.list.push_back({"depth_of_field", e.depthOfField,
                     e.depthOfField ? "the camera has aperture > 0 (thin lens)" : "pinhole camera (aperture 0)"});

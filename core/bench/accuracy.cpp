@@ -57,7 +57,7 @@ Rendered renderWith(const std::string& scenePath, const std::vector<std::string>
     }
   out.seconds = result.seconds;
   const RayCounters& r = result.rays;
-  out.rays = r.camera + r.shadow + r.reflection + r.refraction + r.transparency;
+  out.rays = r.camera + r.shadow + r.reflection + r.refraction + r.transparency + r.medium;
   if (r.nonFinite) throw Error(scenePath + ": " + std::to_string(r.nonFinite) + " NaN/Inf samples in a sweep render");
   return out;
 }

@@ -67,7 +67,7 @@ int renderCommand(const std::string& scenePath, const lancer::OutputPaths& paths
 
   lancer::writeOutputs(*scene, *result, paths);
   const lancer::RayCounters& rays = result->rays;
-  uint64_t total = rays.camera + rays.shadow + rays.reflection + rays.refraction + rays.transparency;
+  uint64_t total = rays.camera + rays.shadow + rays.reflection + rays.refraction + rays.transparency + rays.medium;
   std::fprintf(stderr, "lancer: %s: %dx%d, %d spp, %d threads, %.2f s, %srays/s, %llu NaN/Inf samples\n",
                paths.image.c_str(), scene->film.width, scene->film.height, result->spp, result->threads,
                result->seconds, lancer::formatRate(result->seconds > 0 ? total / result->seconds : 0).c_str(),

@@ -14,12 +14,19 @@ enum RayMask : uint32_t {
   kSecondaryRayMask = 1u << 2,  // reflected, refracted and transparency rays (every object)
 };
 
+// The medium a ray travels in: an index into the scene's media (Scene::medium), 0 for
+// vacuum. An index rather than a pointer keeps the Ray at 40 bytes; scenes without media
+// never read it.
+using MediumId = uint32_t;
+constexpr MediumId kVacuum = 0;
+
 struct Ray {
   Vec3f origin;
   Vec3f direction;  // need not be unit length for shadow rays (then tMax is 1)
   float tMin = 0.0f;
   float tMax = std::numeric_limits<float>::infinity();
   uint32_t mask = kCameraRayMask;
+  MediumId medium = kVacuum;  // set and read only by integrators that track media
 };
 
 // The rays through the neighbouring pixels (one pixel right: x, one pixel down: y),

@@ -13,11 +13,12 @@ class Params;
 // counting costs no shared memory traffic.
 struct RayCounters {
   uint64_t camera = 0, shadow = 0, reflection = 0, refraction = 0, transparency = 0;
+  uint64_t medium = 0;        // rays leaving a scattering event in a medium (path)
   uint64_t invalid = 0;       // rays rejected before tracing (NaN or empty interval)
   uint64_t nonFinite = 0;     // samples whose radiance was NaN or Inf (set to zero)
   RayCounters& operator+=(const RayCounters& o) {
     camera += o.camera; shadow += o.shadow; reflection += o.reflection; refraction += o.refraction;
-    transparency += o.transparency; invalid += o.invalid; nonFinite += o.nonFinite;
+    transparency += o.transparency; medium += o.medium; invalid += o.invalid; nonFinite += o.nonFinite;
     return *this;
   }
 };

@@ -24,7 +24,22 @@
 // q = min(0.95, max(throughput * eta^2)); and at any depth, a path whose throughput (largest
 // channel) falls below min_contribution continues with probability throughput /
 // min_contribution. Both divide the throughput by q, so neither adds bias.
+//
+// Media (docs/path_tracing.md, "Participating media"), when the analysis runs them: a ray
+// carries the medium it travels in (the camera's, then whatever the surfaces it crosses
+// lead into: `interior` when it enters an object that is a medium transition, `exterior`
+// when it leaves; other surfaces keep it). Each segment in a medium is a free flight by
+// null-collision tracking against the medium's majorant (core/media/tracking.h): either it
+// reaches the surface, its throughput weighted by the tracking, or it scatters at a point
+// of the medium, which is a vertex like a surface hit: it counts as a bounce for max_depth
+// (as Mitsuba's volpath), draws one light sample (phase function times light, the shadow
+// ray multiplying in each medium's transmittance by residual ratio tracking, MIS against
+// phase sampling) and continues in a direction drawn from the phase function (weight 1).
+// Null surfaces ("material": "null") are crossed without a vertex or a segment. The loop
+// is compiled twice (tracePath<kMedia>): scenes without media run the copy without any
+// medium code, chosen once per camera sample.
 #include <cmath>
+#include <limits>
 
 #include "core/integrators/integrator.h"
 #include "core/integrators/shading.h"
@@ -33,6 +48,7 @@
 #include "core/lights/area_light.h"
 #include "core/lights/environment_light.h"
 #include "core/math/float_error.h"
+#include "core/media/tracking.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/warps.h"
 #include "core/scene/build_context.h"
@@ -89,15 +105,28 @@ class PathIntegrator final : public Integrator {
         if (o.shape.get() == entries_[k].area->shape()) objectLight_[o.geomId] = int(k);
     }
     selectPdf_ = entries_.empty() ? 0.0f : 1.0f / float(entries_.size());
+    media_ = scene.effects.media;
   }
 
   CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& cameraDifferential,
                      SampleStream& samples, RayCounters& counters) const override {
+    return media_ ? tracePath<true>(scene, cameraRay, cameraDifferential, samples, counters)
+                  : tracePath<false>(scene, cameraRay, cameraDifferential, samples, counters);
+  }
+
+ private:
+  // Boundaries (null surfaces) a path crosses in a row before it is dropped.
+  static constexpr int kMaxCrossings = 256;
+
+  template <bool kMedia>
+  CameraSample tracePath(const Scene& scene, const Ray& cameraRay, const RayDifferential& cameraDifferential,
+                         SampleStream& samples, RayCounters& counters) const {
     CameraSample out;
     ++counters.camera;
     Color result(0.f), beta(1.f);
     float etaProduct = 1;
     Ray ray = cameraRay;
+    if constexpr (kMedia) ray.medium = scene.cameraMedium;
     // Kept through delta lobes (mirrors, refraction) and null events; a rough or diffuse
     // bounce spreads the footprint beyond what differentials describe: point lookups.
     RayDifferential differential = cameraDifferential;
@@ -106,6 +135,7 @@ class PathIntegrator final : public Integrator {
     float prevPdf = 0;
     Vec3f prevP;
     int nulls = 0;
+    [[maybe_unused]] int crossings = 0;
     bool firstHit = true;
 
     for (;;) {
@@ -116,7 +146,59 @@ class PathIntegrator final : public Integrator {
       RayHit rh;
       // Camera rays may come unnormalised; every later direction is unit already.
       Vec3f dir = depth == 1 && nulls == 0 ? normalize(ray.direction) : ray.direction;
-      if (!intersectSurface(scene, ray, rh)) {
+      bool found;
+      if constexpr (kMedia) {
+        const Vec3f start = ray.origin;
+        found = intersectSurfaceOrBoundary(scene, ray, rh);  // stops at null surfaces
+        if (const Medium* medium = scene.medium(ray.medium)) {
+          // The free flight up to the surface (cut-outs skipped on the way move the ray on).
+          float tEnd = found ? length(ray.origin + ray.direction * rh.t - start) : std::numeric_limits<float>::infinity();
+          MediumScattering ms;
+          if (sampleFreeFlight(*medium, start, dir, tEnd, samples, beta, result, ms)) {
+            // A scattering event: a vertex of the path.
+            if (depth >= settings.maxDepth) break;
+            const PhaseFunction& phase = medium->phase();
+            const Vec3f wo = -dir;
+            if (!entries_.empty()) {
+              float pick = samples.next1D();
+              const Entry& e = entries_[std::min(entries_.size() - 1, size_t(pick * float(entries_.size())))];
+              result += beta * directLightInMedium(scene, e, phase, ms.p, wo, ray.medium, samples, counters);
+            }
+            PhaseSample ps;
+            if (!phase.sample(wo, samples.next2D(), ps)) break;
+            beta *= ps.value / ps.pdf;
+            prevDelta = false;
+            prevPdf = ps.pdf;
+            prevP = ms.p;
+            ++depth;
+            nulls = crossings = 0;
+            ++counters.medium;
+            if (!survivesRoulette(beta, etaProduct, depth, samples)) break;
+            const MediumId current = ray.medium;
+            ray = Ray();
+            ray.origin = ms.p;
+            ray.direction = ps.wi;
+            ray.mask = kSecondaryRayMask;
+            ray.medium = current;
+            differential.valid = false;
+            continue;
+          }
+          if (isBlack(beta)) break;
+        }
+        if (found && scene.objects[rh.geomId].material->nullSurface) {
+          // A medium boundary: crossed without a vertex, no segment counted.
+          if (++crossings > kMaxCrossings) break;
+          const SceneObject& boundary = scene.objects[rh.geomId];
+          SurfaceHit bh = boundary.shape->surfaceHit(ray, rh);
+          const MediumId next = boundary.crossedMedium(dot(bh.ng, dir) < 0, ray.medium);
+          ray = spawn(bh, dir);
+          ray.medium = next;
+          continue;
+        }
+      } else {
+        found = intersectSurface(scene, ray, rh);
+      }
+      if (!found) {
         result += beta * escaped(dir, depth == 1, prevDelta, prevPdf);
         break;
       }
@@ -141,7 +223,9 @@ class PathIntegrator final : public Integrator {
         if (t > 0 && samples.next1D() < t) {
           ++nulls;
           ++counters.transparency;
+          [[maybe_unused]] const MediumId current = ray.medium;
           ray = spawn(hit, dir);
+          if constexpr (kMedia) ray.medium = shaded.object->crossedMedium(frontFace, current);
           continue;
         }
       }
@@ -169,7 +253,7 @@ class PathIntegrator final : public Integrator {
       if (!entries_.empty() && m.hasSmoothLobes(sc)) {
         float pick = samples.next1D();
         const Entry& e = entries_[std::min(entries_.size() - 1, size_t(pick * float(entries_.size())))];
-        result += beta * directLight(scene, e, m, sc, hit, samples, counters);
+        result += beta * directLight<kMedia>(scene, e, m, shaded, ray.medium, samples, counters);
       }
 
       // BSDF sampling continues the path.
@@ -190,16 +274,10 @@ class PathIntegrator final : public Integrator {
       else
         ++counters.reflection;
 
-      // Russian roulette (unbiased): from the 4th segment on, and below min_contribution.
-      float throughput = maxComponent(beta) * etaProduct;
-      float q = 1;
-      if (depth > 3) q = std::min(0.95f, throughput);
-      if (throughput < settings.minContribution) q = std::min(q, throughput / settings.minContribution);
-      if (q < 1) {
-        if (!(q > 0) || samples.next1D() >= q) break;
-        beta = beta / q;
-      }
+      if (!survivesRoulette(beta, etaProduct, depth, samples)) break;
+      [[maybe_unused]] const MediumId current = ray.medium;
       ray = spawn(hit, bs.wi);
+      if constexpr (kMedia) ray.medium = bs.transmission ? shaded.object->crossedMedium(frontFace, current) : current;
       if (!bs.delta)
         differential.valid = false;
       else if (bs.transmission)
@@ -211,7 +289,20 @@ class PathIntegrator final : public Integrator {
     return out;
   }
 
- private:
+  // Russian roulette (unbiased): from the 4th segment on, and below min_contribution.
+  // False: the path ends; otherwise beta is divided by the survival probability.
+  bool survivesRoulette(Color& beta, float etaProduct, int depth, SampleStream& samples) const {
+    float throughput = maxComponent(beta) * etaProduct;
+    float q = 1;
+    if (depth > 3) q = std::min(0.95f, throughput);
+    if (throughput < settings.minContribution) q = std::min(q, throughput / settings.minContribution);
+    if (q < 1) {
+      if (!(q > 0) || samples.next1D() >= q) return false;
+      beta = beta / q;
+    }
+    return true;
+  }
+
   struct Entry {
     const Light* light = nullptr;
     const EnvironmentLight* env = nullptr;
@@ -244,22 +335,33 @@ class PathIntegrator final : public Integrator {
     return sum;
   }
 
-  Color directLight(const Scene& scene, const Entry& e, const Material& m, const ShadingContext& sc,
-                    const SurfaceHit& hit, SampleStream& samples, RayCounters& counters) const {
-    LightSample ls;
-    float lightPdf = 0;  // solid angle; 0 for delta lights
+  // One sample of light e seen from p; lightPdf its density in solid angle (0 for delta lights).
+  static bool sampleLight(const Entry& e, const Vec3f& p, SampleStream& samples, LightSample& ls, float& lightPdf) {
     if (e.env) {
       Vec2f u = samples.next2D();
-      if (!e.env->sampleDirection(u, ls.wi, ls.value, lightPdf)) return Color(0.f);
+      if (!e.env->sampleDirection(u, ls.wi, ls.value, lightPdf)) return false;
       ls.atInfinity = true;
     } else {
-      if (!e.light->sample(hit.p, samples, ls)) return Color(0.f);
+      if (!e.light->sample(p, samples, ls)) return false;
       if (e.area) {
         float cosLight = std::abs(dot(ls.nLight, ls.wi));
-        if (cosLight <= 0) return Color(0.f);
+        if (cosLight <= 0) return false;
         lightPdf = e.areaInv * ls.distance * ls.distance / cosLight;
       }
     }
+    return true;
+  }
+
+  // medium: the one the arriving ray travels in (kMedia); a shadow ray through the surface
+  // starts in the medium on its far side.
+  template <bool kMedia>
+  Color directLight(const Scene& scene, const Entry& e, const Material& m, const ShadedHit& shaded,
+                    [[maybe_unused]] MediumId medium, SampleStream& samples, RayCounters& counters) const {
+    const ShadingContext& sc = shaded.sc;
+    const SurfaceHit& hit = shaded.hit;
+    LightSample ls;
+    float lightPdf = 0;  // solid angle; 0 for delta lights
+    if (!sampleLight(e, hit.p, samples, ls, lightPdf)) return Color(0.f);
     // Reflection needs wi above both normals (no leaks over the terminator), as whitted;
     // transmission below both.
     float cosN = dot(sc.n, ls.wi), cosG = dot(sc.ng, ls.wi);
@@ -270,10 +372,32 @@ class PathIntegrator final : public Integrator {
     if (cosN > 0) c *= bumpShadowing(sc, ls.wi);
     if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, m.pdf(sc, ls.wi));
     if (e.shadowTest) {
-      float visibility = shadowTransmittance(scene, hit.p, hit.pError, hit.ng, ls, counters);
-      if (visibility == 0) return Color(0.f);
-      c *= visibility;
+      if constexpr (kMedia) {
+        MediumId start = cosG > 0 ? medium : shaded.object->crossedMedium(sc.frontFace, medium);
+        Color transmittance = shadowTransmittanceInMedia(scene, hit.p, hit.pError, hit.ng, ls, start, samples, counters);
+        if (isBlack(transmittance)) return Color(0.f);
+        c *= transmittance;
+      } else {
+        float visibility = shadowTransmittance(scene, hit.p, hit.pError, hit.ng, ls, counters);
+        if (visibility == 0) return Color(0.f);
+        c *= visibility;
+      }
     }
+    return c;
+  }
+
+  // The light sample of a scattering event at p in `medium` (wo towards where the path came
+  // from): phase function times light, MIS-weighted against phase sampling.
+  Color directLightInMedium(const Scene& scene, const Entry& e, const PhaseFunction& phase, const Vec3f& p,
+                            const Vec3f& wo, MediumId medium, SampleStream& samples, RayCounters& counters) const {
+    LightSample ls;
+    float lightPdf = 0;
+    if (!sampleLight(e, p, samples, ls, lightPdf)) return Color(0.f);
+    float f = phase.eval(wo, ls.wi);
+    if (!(f > 0)) return Color(0.f);
+    Color c = ls.value * (f / selectPdf_);
+    if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, phase.pdf(wo, ls.wi));
+    if (e.shadowTest) c *= shadowTransmittanceInMedia(scene, p, Vec3f(0.f), Vec3f(0.f), ls, medium, samples, counters);
     return c;
   }
 
@@ -283,6 +407,7 @@ class PathIntegrator final : public Integrator {
   std::unique_ptr<EnvironmentLight> constant_;
   Color background_, constantAll_;
   float selectPdf_ = 0;
+  bool media_ = false;  // the analysis runs media: tracePath<true>
 };
 
 }  // namespace

@@ -1,12 +1,17 @@
 #include "core/integrators/shadow_rays.h"
 
+#include <limits>
+
 #include "core/integrators/visibility.h"
 #include "core/math/float_error.h"
+#include "core/media/tracking.h"
 
 namespace lancer {
 
-float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
-                          const LightSample& ls, RayCounters& counters) {
+namespace {
+
+// The shadow ray towards a light sample, from p (error box pError, normal ng).
+Ray shadowRay(const Vec3f& p, const Vec3f& pError, const Vec3f& ng, const LightSample& ls) {
   Ray r;
   r.origin = offsetRayOrigin(p, pError, ng, ls.wi);
   r.mask = kShadowRayMask;
@@ -19,6 +24,14 @@ float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pErro
     r.direction = target - r.origin;
     r.tMax = nextFloatDown(1.0f);
   }
+  return r;
+}
+
+}  // namespace
+
+float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
+                          const LightSample& ls, RayCounters& counters) {
+  Ray r = shadowRay(p, pError, ng, ls);
   ++counters.shadow;
   if (!isValidRay(r)) {
     ++counters.invalid;
@@ -42,6 +55,52 @@ float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pErro
     Vec3f end = r.origin + r.direction * r.tMax;
     r.origin = offsetRayOrigin(hit.p, hit.pError, hit.ng, d);
     if (!ls.atInfinity) {
+      r.direction = end - r.origin;
+      if (dot(r.direction, d) <= 0) return transmittance;
+      r.tMax = 1.0f;
+    }
+  }
+  return transmittance;
+}
+
+Color shadowTransmittanceInMedia(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
+                                 const LightSample& ls, MediumId medium, SampleStream& samples,
+                                 RayCounters& counters) {
+  Ray r = shadowRay(p, pError, ng, ls);
+  ++counters.shadow;
+  if (!isValidRay(r)) {
+    ++counters.invalid;
+    return Color(0.f);
+  }
+  const Vec3f d = normalize(r.direction);
+  const Vec3f end = r.origin + r.direction * r.tMax;  // the light end (finite lights)
+  Color transmittance(1.f);
+  for (int crossing = 0; crossing < 256; ++crossing) {
+    const Vec3f start = r.origin;
+    RayHit rh;
+    bool hit = intersectSurfaceOrBoundary(scene, r, rh);  // may move r past cut-outs
+    if (const Medium* m = scene.medium(medium)) {
+      float distance = hit ? length(r.origin + r.direction * rh.t - start)
+                           : (ls.atInfinity ? std::numeric_limits<float>::infinity() : length(end - start));
+      transmittance *= lancer::transmittance(*m, start, d, distance, samples);
+      if (isBlack(transmittance)) return transmittance;
+    }
+    if (!hit) return transmittance;
+    const SceneObject& object = scene.objects[rh.geomId];
+    const Material& material = *object.material;
+    SurfaceHit hitRecord = object.shape->surfaceHit(r, rh);
+    if (!material.nullSurface) {
+      if (!scene.effects.transparentShadows || !material.transparency.enabled()) return Color(0.f);
+      float t = material.transparency.at(dot(hitRecord.ns, d), pointQuery(object, hitRecord));
+      if (t <= 0) return Color(0.f);
+      transmittance *= t;
+    }
+    medium = object.crossedMedium(dot(hitRecord.ng, d) < 0, medium);
+    r.origin = offsetRayOrigin(hitRecord.p, hitRecord.pError, hitRecord.ng, d);
+    r.tMin = 0;
+    if (ls.atInfinity) {
+      r.tMax = std::numeric_limits<float>::infinity();
+    } else {
       r.direction = end - r.origin;
       if (dot(r.direction, d) <= 0) return transmittance;
       r.tMax = 1.0f;

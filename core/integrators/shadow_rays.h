@@ -11,4 +11,13 @@ namespace lancer {
 float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
                           const LightSample& ls, RayCounters& counters);
 
+// The same through media (path, when the analysis runs media): the shadow ray starts in
+// `medium` and multiplies in each medium's transmittance (residual ratio tracking,
+// core/media/tracking.h) segment by segment; it crosses null surfaces (and transparent
+// ones, attenuated by t), taking the medium on their far side when they are a medium
+// transition. From a point inside a medium pass pError = ng = 0. Any other surface blocks.
+Color shadowTransmittanceInMedia(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
+                                 const LightSample& ls, MediumId medium, SampleStream& samples,
+                                 RayCounters& counters);
+
 }  // namespace lancer

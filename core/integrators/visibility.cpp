@@ -55,10 +55,10 @@ bool cutsOut(const SceneObject& object, const SurfaceHit& hit) {
 }
 
 // rh holds the closest hit along ray; skips the cut-out ones.
-bool continuePastCutouts(const Scene& scene, Ray& ray, RayHit& rh) {
+bool continuePastCutouts(const Scene& scene, Ray& ray, RayHit& rh, bool stopAtNull) {
   for (int crossed = 0; crossed < kMaxCutouts; ++crossed) {
     const SceneObject& object = scene.objects[rh.geomId];
-    if (!object.material->alpha.enabled()) return true;
+    if (!object.material->alpha.enabled() || (stopAtNull && object.material->nullSurface)) return true;
     SurfaceHit hit = object.shape->surfaceHit(ray, rh);
     if (!cutsOut(object, hit)) return true;
     // Continue from just past the hole, towards the same end.

@@ -21,10 +21,17 @@ bool cutsOut(const SceneObject& object, const SurfaceHit& hit);
 // to start past the last one (same direction and end), so that surfaceHit(ray, rh)
 // holds for the returned hit.
 // (Inline: every camera and secondary ray passes here, and most scenes have no cut-outs.)
-bool continuePastCutouts(const Scene& scene, Ray& ray, RayHit& rh);
+// stopAtNull: a null surface (a medium boundary, whose alpha is 0) is returned, not skipped.
+bool continuePastCutouts(const Scene& scene, Ray& ray, RayHit& rh, bool stopAtNull = false);
 inline bool intersectSurface(const Scene& scene, Ray& ray, RayHit& rh) {
   if (!scene.accelerator->intersect(ray, rh)) return false;
   return !scene.effects.alphaCutouts || continuePastCutouts(scene, ray, rh);
+}
+// As intersectSurface, but null surfaces are hits: integrators that track media see every
+// boundary they cross (path when the analysis runs media, and its shadow rays).
+inline bool intersectSurfaceOrBoundary(const Scene& scene, Ray& ray, RayHit& rh) {
+  if (!scene.accelerator->intersect(ray, rh)) return false;
+  return !scene.effects.alphaCutouts || continuePastCutouts(scene, ray, rh, true);
 }
 
 }  // namespace lancer

@@ -1,7 +1,17 @@
-// "dielectric": a smooth interface between the outside (index 1) and the inside (index
-// `ior`, default 1.5) of a closed object, with the exact Fresnel reflectance F for
-// unpolarised light and total internal reflection. No absorption, no roughness.
-// Keys: ior, and the common name, emission, two_sided, transparency.
+// "dielectric": a smooth interface between the outside (index `ext_ior`, default 1) and
+// the inside (index `ior`, default 1.5) of a closed object, with the exact Fresnel
+// reflectance F for unpolarised light and total internal reflection. No roughness.
+// Keys: ior, ext_ior, and the common name, emission, two_sided, transparency.
+//
+//   {"type": "dielectric", "ior": 1.5}                      glass in air
+//   {"type": "dielectric", "ior": 1.5, "ext_ior": 1.333}    glass in water
+//
+// Only the relative index eta = ior / ext_ior enters Fresnel and Snell, so it is what the
+// material keeps (Material::ior). ior = ext_ior is an index-matched interface: F = 0 and
+// the ray goes straight on (exactly, without rounding), as through "material": "null".
+// Absorption inside is a medium: {"interior": "ink"} on the object (docs/path_tracing.md):
+// under path the refracted ray enters the interior medium and the reflected one stays
+// where it was; whitted ignores media.
 //
 // Under path: reflect with probability F, refract with probability 1 - F (Snell), each a
 // delta lobe of weight 1; a refracted ray's radiance is divided by (n_t / n_i)^2, the
@@ -24,7 +34,7 @@ class DielectricMaterial final : public Material {
  public:
   DielectricMaterial(const Params& params, BuildContext& context) {
     readSurfaceCommon(params, context);
-    ior = float(params.positive("ior", 1.5));
+    ior = float(params.positive("ior", 1.5) / params.positive("ext_ior", 1.0));
     // kr and kt are not keys of a dielectric: non-zero here so that the scene analysis
     // (and whitted's effect flags) see a mirror and a transmission; whittedWeights gives
     // the per-hit values.
@@ -42,11 +52,17 @@ class DielectricMaterial final : public Material {
   bool sample(const ShadingContext& sc, float uLobe, Vec2f, BsdfSample& out) const override {
     float cosI = dot(sc.n, sc.wo);
     float eta = sc.frontFace ? ior : 1 / ior;  // n_t / n_i
-    float f = fresnelDielectric(cosI, eta);
     out.delta = true;
     out.weight = Color(1.f);
     out.etaScale = 1;
     out.transmission = false;
+    if (ior == 1) {  // index-matched: straight through
+      out.wi = -sc.wo;
+      out.pdf = 1;
+      out.transmission = true;
+      return true;
+    }
+    float f = fresnelDielectric(cosI, eta);
     Vec3f wt;
     if (uLobe >= f && refractDirection(sc.wo, sc.n, 1 / eta, wt)) {
       out.wi = wt;
@@ -62,7 +78,7 @@ class DielectricMaterial final : public Material {
   }
 
   void whittedWeights(const ShadingContext& sc, Color& mirror, Color& transmit) const override {
-    float f = fresnelDielectric(dot(sc.n, sc.wo), sc.frontFace ? ior : 1 / ior);
+    float f = ior == 1 ? 0.0f : fresnelDielectric(dot(sc.n, sc.wo), sc.frontFace ? ior : 1 / ior);
     mirror = Color(f);
     transmit = Color(1 - f);
   }

@@ -114,6 +114,8 @@ class Material {
   Opacity alpha;
   NormalPerturbation normalPerturbation;  // bump or normal_map
   std::string name;
+  // The built-in "null" material (NullMaterial): not a surface but a medium boundary.
+  bool nullSurface = false;
 
  protected:
   // Reads the shared keys; subclasses call it from their constructor.
@@ -138,6 +140,26 @@ class EmitterMaterial final : public Material {
   EmitterMaterial(const Color& radiance, bool twoSidedEmission) {
     emission = radiance;
     twoSided = twoSidedEmission;
+  }
+  Color brdf(const ShadingContext&, const Vec3f&) const override { return Color(0.f); }
+  Color diffuse(const ShadingContext&) const override { return Color(0.f); }
+  Color eval(const ShadingContext&, const Vec3f&) const override { return Color(0.f); }
+  float pdf(const ShadingContext&, const Vec3f&) const override { return 0; }
+  bool sample(const ShadingContext&, float, Vec2f, BsdfSample&) const override { return false; }
+  bool hasSmoothLobes(const ShadingContext&) const override { return false; }
+};
+
+// "material": "null", built in: a surface that does nothing, the boundary of a medium
+// that rays cross without scattering or refraction (an index-matched interface). Its
+// alpha is 0, so every ray that does not track media passes it as a cut-out (whitted,
+// aov, and path in scenes without media: media count as vacuum there); path with media
+// stops at it (intersectSurfaceOrBoundary) to change the ray's medium.
+class NullMaterial final : public Material {
+ public:
+  NullMaterial() {
+    name = "null";
+    nullSurface = true;
+    alpha.input.value = 0;
   }
   Color brdf(const ShadingContext&, const Vec3f&) const override { return Color(0.f); }
   Color diffuse(const ShadingContext&) const override { return Color(0.f); }

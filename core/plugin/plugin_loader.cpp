@@ -16,7 +16,7 @@ namespace {
 bool parseCategory(const std::string& text, TypeCategory& out) {
   for (TypeCategory c : {TypeCategory::Shape, TypeCategory::Material, TypeCategory::Texture,
                          TypeCategory::Light, TypeCategory::Integrator, TypeCategory::Camera,
-                         TypeCategory::Accelerator})
+                         TypeCategory::Accelerator, TypeCategory::Medium})
     if (text == categoryName(c)) {
       out = c;
       return true;

@@ -13,6 +13,7 @@ const char* categoryName(TypeCategory c) {
     case TypeCategory::Integrator: return "integrator";
     case TypeCategory::Camera: return "camera";
     case TypeCategory::Accelerator: return "accelerator";
+    case TypeCategory::Medium: return "medium";
   }
   return "?";
 }

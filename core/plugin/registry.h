@@ -25,13 +25,15 @@ class Light;
 class Integrator;
 class Camera;
 class Accelerator;
+class Medium;
 
 // The plugin interface version. Bump it whenever a class a plugin derives from or
 // calls into (Params, BuildContext, Shape, Material, Texture, Light, Integrator,
-// Camera, EmbreeScene) changes layout or virtual functions.
-constexpr int kPluginAbiVersion = 3;
+// Camera, Medium, EmbreeScene, Ray, Scene) changes layout or virtual functions.
+// 4: the medium category, Ray::medium, Material::nullSurface, SceneObject's media.
+constexpr int kPluginAbiVersion = 4;
 
-enum class TypeCategory { Shape, Material, Texture, Light, Integrator, Camera, Accelerator };
+enum class TypeCategory { Shape, Material, Texture, Light, Integrator, Camera, Accelerator, Medium };
 const char* categoryName(TypeCategory c);
 
 template <typename T>
@@ -91,7 +93,7 @@ struct TypeRegistrar {
 #define LANCER_CONCAT(a, b) LANCER_CONCAT_INNER(a, b)
 // Registers `factory` (callable as std::unique_ptr<Base>(const Params&, BuildContext&))
 // under `name` in the category of Base (Shape, Material, Texture, Light, Integrator, Camera,
-// Accelerator).
+// Accelerator, Medium).
 #define LANCER_REGISTER_TYPE(Base, name, factory)                                     \
   static ::lancer::TypeRegistrar<::lancer::Base> LANCER_CONCAT(lancerRegistrar_, __LINE__)( \
       ::lancer::TypeCategory::Base, name, factory)

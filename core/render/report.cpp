@@ -52,10 +52,10 @@ nlohmann::ordered_json renderReport(const Scene& scene, const RenderResult& resu
   r["settings"]["threads"] = result.threads;
   r["phases_seconds"]["render"] = result.seconds;
   const RayCounters& c = result.rays;
-  uint64_t total = c.camera + c.shadow + c.reflection + c.refraction + c.transparency;
+  uint64_t total = c.camera + c.shadow + c.reflection + c.refraction + c.transparency + c.medium;
   r["rays"] = {{"camera", c.camera},         {"shadow", c.shadow},
                {"reflection", c.reflection}, {"refraction", c.refraction},
-               {"transparency", c.transparency}, {"total", total},
+               {"transparency", c.transparency}, {"medium_scattering", c.medium}, {"total", total},
                {"invalid_rejected", c.invalid}};
   r["rays_per_second"] = result.seconds > 0 ? double(total) / result.seconds : 0.0;
   r["nonfinite_samples"] = c.nonFinite;

@@ -1,6 +1,7 @@
 #include "core/scene/scene.h"
 
 #include "core/integrators/integrator.h"
+#include "core/media/medium.h"
 
 namespace lancer {
 

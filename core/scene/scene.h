@@ -18,6 +18,7 @@
 namespace lancer {
 
 class Integrator;
+class Medium;
 
 enum class ShadingMode { Flat, Gouraud, Phong };
 enum class PixelFilter { Box, Gaussian };
@@ -34,6 +35,16 @@ struct SceneObject {
   // object space (solid textures, box projections). Identity without a transform.
   Linear3 vectorToObject, normalToObject;
   bool hasTransform = false;
+  // The media inside and outside the surface (`interior`, `exterior`; kVacuum when not
+  // given). Only when they differ is the surface a medium transition; a ray crossing any
+  // other surface keeps the medium it travels in.
+  MediumId interior = kVacuum, exterior = kVacuum;
+  bool mediumTransition() const { return interior != exterior; }
+  // The medium on the far side for a ray crossing the surface; enteringFront: the ray
+  // arrives on the side of the outward normal (it goes inside).
+  MediumId crossedMedium(bool enteringFront, MediumId current) const {
+    return interior == exterior ? current : (enteringFront ? interior : exterior);
+  }
 };
 
 struct FilmSettings {
@@ -70,6 +81,7 @@ struct Effects {
   bool rayDifferentials = false;  // a texture or bump in use needs pixel footprints
   bool bump = false;              // a material in use perturbs its normal
   bool alphaCutouts = false;      // a material in use has alpha < 1 somewhere
+  bool media = false;             // path tracks the media that objects or the camera name
   std::vector<Effect> list;
 };
 
@@ -89,6 +101,10 @@ struct Scene {
   std::vector<std::unique_ptr<Light>> lights;
   std::vector<std::unique_ptr<Material>> materials;
   std::vector<std::unique_ptr<Texture>> textures;
+  // The "media" table in file order; MediumId i > 0 is media[i - 1] (see medium()).
+  std::vector<std::unique_ptr<Medium>> media;
+  MediumId cameraMedium = kVacuum;  // camera.medium
+  const Medium* medium(MediumId id) const { return id == kVacuum ? nullptr : media[id - 1].get(); }
   std::unique_ptr<Camera> camera;
   std::unique_ptr<Integrator> integrator;
   FilmSettings film;

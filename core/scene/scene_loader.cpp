@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/integrators/integrator.h"
 #include "core/lights/area_light.h"
+#include "core/media/media_params.h"
 #include "core/scene/build_context.h"
 
 namespace lancer {
@@ -68,6 +69,7 @@ void requireTypes(const Params& root, Scene& scene) {
   };
   eachEntry("textures", TypeCategory::Texture);
   eachEntry("materials", TypeCategory::Material);
+  eachEntry("media", TypeCategory::Medium);
   eachItem("lights", TypeCategory::Light);
   eachItem("objects", TypeCategory::Shape);
   if (root.has("integrator") && root.raw("integrator").is_object()) need(TypeCategory::Integrator, root.object("integrator"));
@@ -146,8 +148,11 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
                          : context.create<Integrator>(TypeCategory::Integrator, Params(defaultIntegrator, scene.name, "integrator"));
   scene.integratorSettings = scene.integrator->settings;
 
+  readMedia(root, context, scene);  // before the camera and the objects, which name media
   if (root.has("camera")) {
-    scene.camera = context.create<Camera>(TypeCategory::Camera, root.object("camera"));
+    Params cp = root.object("camera");
+    scene.cameraMedium = readCameraMedium(cp, scene);
+    scene.camera = context.create<Camera>(TypeCategory::Camera, cp);
   } else {
     Json defaults = Json::object({{"type", "perspective"}});
     scene.camera = context.create<Camera>(TypeCategory::Camera, Params(defaults, scene.name, "camera"));
@@ -230,7 +235,9 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
       const Params& op = list[i];
       SceneObject object;
       object.name = op.string("name", "objects[" + std::to_string(i) + "]");
-      if (op.has("material")) {
+      if (op.has("material") && op.string("material") == kNullMaterialName) {
+        object.material = nullMaterial(scene);
+      } else if (op.has("material")) {
         std::string m = op.string("material");
         auto it = materials.find(m);
         if (it == materials.end()) op.fail("material", "unknown material '" + m + "'");
@@ -241,6 +248,7 @@ void build(const Json& json, Scene& scene, BuildContext& context, PhaseTimer& ti
       object.shading = readShading(op);
       object.visibleToCamera = op.boolean("visible_to_camera", true);
       object.castsShadows = op.boolean("casts_shadows", true);
+      readObjectMedia(op, scene, object);
       object.shape = context.create<Shape>(TypeCategory::Shape, op);
       if (op.has("transform")) setObjectTransform(object, readTransform(op, "transform"));
       if (object.shading == ShadingMode::Gouraud && !object.shape->triangleMesh())

@@ -220,7 +220,7 @@ def test_test_plugin_texture_renders():
 def test_plugin_with_wrong_abi_is_refused():
     out = run_plugin_child(gradient_scene("test_bad_abi"), build_dir() / "tests" / "plugins_bad_abi")
     assert "error" in out
-    assert "was built for plugin ABI 1003, this lancer has ABI 3" in out["error"]
+    assert "was built for plugin ABI 1004, this lancer has ABI 4" in out["error"]
     assert "lancer_test_plugin_bad_abi" in out["error"]
 
 
