@@ -15,8 +15,8 @@ enum RayMask : uint32_t {
 };
 
 // The medium a ray travels in: an index into the scene's media (Scene::medium), 0 for
-// vacuum. An index rather than a pointer keeps the Ray at 40 bytes; scenes without media
-// never read it.
+// vacuum. An index rather than a pointer costs the Ray 4 bytes (36 -> 40) instead of 12;
+// scenes without media never read it.
 using MediumId = uint32_t;
 constexpr MediumId kVacuum = 0;
 
@@ -28,6 +28,7 @@ struct Ray {
   uint32_t mask = kCameraRayMask;
   MediumId medium = kVacuum;  // set and read only by integrators that track media
 };
+static_assert(sizeof(Ray) == 40, "keep the Ray small: it is copied for every segment");
 
 // The rays through the neighbouring pixels (one pixel right: x, one pixel down: y),
 // carried beside a camera ray and through its mirror and refraction bounces (Igehy's

@@ -230,6 +230,7 @@ class PathIntegrator final : public Integrator {
         }
       }
       nulls = 0;
+      if constexpr (kMedia) crossings = 0;
 
       // Emission, MIS-weighted against the light sample of the vertex before.
       if (!isBlack(m.emission) && (frontFace || m.twoSided)) {

@@ -260,3 +260,12 @@ def test_scene_without_media_runs_no_medium_code():
     scene["media"] = {"unused": {"type": "homogeneous", "sigma_s": 1}}
     e = effect(render(scene).report, "media")
     assert not e["runs"] and "neither the camera nor an object" in e["why"]
+
+
+def test_media_render_independent_of_threads():
+    """Media draw their random numbers from the same per-sample stream: bit-identical."""
+    import lancer
+    scene = lancer.load(furnace_scene(COLOURED))
+    one = np.asarray(scene.render(spp=4, threads=1))
+    two = np.asarray(scene.render(spp=4, threads=2))
+    assert np.array_equal(one, two)

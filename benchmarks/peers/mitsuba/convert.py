@@ -7,7 +7,7 @@ Only what the peer benchmark needs, each mapped to its exact Mitsuba counterpart
                                 seen directly), rr_depth 3 (lancer's roulette starts at the
                                 4th segment, Mitsuba's when depth >= rr_depth)
   diffuse                    -> twosided(diffuse)           (lancer's surfaces reflect on both sides)
-  dielectric ior             -> dielectric int_ior = ior, ext_ior = 1
+  dielectric ior, ext_ior    -> dielectric int_ior = ior, ext_ior = ext_ior (default 1)
   conductor eta/k            -> twosided(conductor eta k)   or roughconductor ggx alpha (not sampled
   conductor reflectance R    -> conductor material "none" with specular_reflectance R
                                 (F = R at every angle, lancer's meaning)
@@ -25,6 +25,13 @@ Only what the peer benchmark needs, each mapped to its exact Mitsuba counterpart
                                 centres, 4x finer (envmap_for_mitsuba)
   background (no environment) -> constant emitter (lancer's path integrator treats it so)
   sphere                     -> sphere;  mesh, quad, box -> a PLY file written to tmpdir
+  media: homogeneous         -> homogeneous with sigma_t = sigma_a + sigma_s and albedo =
+                                sigma_s / sigma_t (RGB), phase hg with the same g (both
+                                g > 0 forwards); each a top-level object referenced by id
+  material "null"            -> null BSDF;  interior / exterior -> the shape's interior /
+                                exterior medium;  camera.medium -> the sensor's medium
+  integrator path, media     -> volpath (path on surfaces; the same max_depth, which both
+                                count with medium scattering events as bounces)
 Anything else (phong, cook_torrance, spot, ambient, transparency...) raises ValueError.
 """
 import math
@@ -70,10 +77,11 @@ def _quad_triangles(q):
 def _box_triangles(b):
     lo, hi = np.asarray(b["min"], float), np.asarray(b["max"], float)
     d = hi - lo
-    faces = [  # corner, edge_u, edge_v with outward normals edge_u x edge_v
-        (lo, [0, 0, d[2]], [0, d[1], 0]), (hi, [0, 0, -d[2]], [0, -d[1], 0]),
-        (lo, [d[0], 0, 0], [0, 0, d[2]]), (hi, [-d[0], 0, 0], [0, 0, -d[2]]),
-        (lo, [0, d[1], 0], [d[0], 0, 0]), (hi, [0, -d[1], 0], [-d[0], 0, 0]),
+    x, y, z = [d[0], 0, 0], [0, d[1], 0], [0, 0, d[2]]
+    faces = [  # corner, edge_u, edge_v with outward normals edge_u x edge_v, as lancer's box
+        ([hi[0], lo[1], lo[2]], y, z), (lo, z, y),
+        ([lo[0], hi[1], lo[2]], z, x), (lo, x, z),
+        ([lo[0], lo[1], hi[2]], x, y), (lo, y, x),
     ]
     ps, fs, uvs = [], [], []
     for corner, eu, ev in faces:
@@ -142,6 +150,24 @@ class Converter:
                     "to_uv": mi.ScalarTransform4f().scale([s, s, 1])}
         return _rgb(v)
 
+    def medium(self, name, m):
+        if m["type"] != "homogeneous" or "emission" in m:
+            raise ValueError(f"medium {name}: only non-emitting homogeneous media have a counterpart here")
+        sa = np.broadcast_to(np.asarray(m.get("sigma_a", 0.0), float), 3)
+        ss = np.broadcast_to(np.asarray(m.get("sigma_s", 0.0), float), 3)
+        st = sa + ss
+        albedo = np.divide(ss, st, out=np.zeros(3), where=st > 0)
+        phase = m.get("phase", {"type": "hg", "g": 0.0})
+        # Mitsuba reads RGB values as reflectances in [0, 1]: sigma_t goes as a colour in
+        # [0, 1] times `scale`.
+        scale = float(st.max()) if st.max() > 0 else 1.0
+        return {"type": "homogeneous", "sigma_t": _rgb((st / scale).tolist()), "scale": scale,
+                "albedo": _rgb(albedo.tolist()), "phase": {"type": "hg", "g": float(phase.get("g", 0.0))}}
+
+    @staticmethod
+    def medium_ref(name):
+        return {"type": "ref", "id": f"medium_{name}"}
+
     def bsdf(self, m):
         t = m["type"]
         for k in ("transparency", "kr", "kt"):
@@ -150,7 +176,7 @@ class Converter:
         if t == "diffuse":
             return {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": self.texture_or_rgb(m.get("reflectance", 0.5))}}
         if t == "dielectric":
-            return {"type": "dielectric", "int_ior": float(m.get("ior", 1.5)), "ext_ior": 1.0}
+            return {"type": "dielectric", "int_ior": float(m.get("ior", 1.5)), "ext_ior": float(m.get("ext_ior", 1.0))}
         if t == "conductor":
             r = float(m.get("roughness", 0.0))
             inner = {"type": "conductor"} if r == 0 else {"type": "roughconductor", "distribution": "ggx",
@@ -206,10 +232,14 @@ class Converter:
         integ = s.get("integrator", {})
         if integ.get("type") != "path":
             raise ValueError("integrator: only path has a Mitsuba counterpart")
+        media = s.get("media", {})
         rfilter = {"type": "box"} if film.get("filter", "box") == "box" else {"type": "gaussian", "stddev": 0.5}
         out = {
             "type": "scene",
-            "integrator": {"type": "path", "max_depth": int(integ.get("max_depth", 8)), "rr_depth": 3},
+            # volpath also for null surfaces alone: path counts a null BSDF as a bounce
+            "integrator": {"type": "volpath" if media or any(o.get("material") == "null" for o in s.get("objects", []))
+                           else "path", "max_depth": int(integ.get("max_depth", 8)),
+                           "rr_depth": 3},
             "sensor": {
                 "type": "perspective", "fov": float(cam.get("fov", 40)), "fov_axis": "smaller",
                 "to_world": mi.ScalarTransform4f().look_at(origin=_vec(cam["position"]), target=_vec(cam["look_at"]),
@@ -219,6 +249,10 @@ class Converter:
                          "rfilter": rfilter, "pixel_format": "rgb"},
             },
         }
+        for name, m in media.items():
+            out[f"medium_{name}"] = self.medium(name, m)
+        if "medium" in cam:
+            out["sensor"]["medium"] = self.medium_ref(cam["medium"])
         materials = {name: m for name, m in s.get("materials", {}).items()}
         has_env = False
         for i, light in enumerate(s.get("lights", [])):
@@ -252,9 +286,16 @@ class Converter:
         if not has_env and any(bg):
             out["background"] = {"type": "constant", "radiance": _rgb(bg)}
         for i, o in enumerate(s.get("objects", [])):
-            m = materials[o["material"]] if "material" in o else {"type": "diffuse", "reflectance": 0.5}
-            emission = m.get("emission")
-            out[f"object{i}"] = self.shape(o, self.bsdf(m), emission if emission and any(np.atleast_1d(emission)) else None)
+            if o.get("material") == "null":
+                d = self.shape(o, {"type": "null"})
+            else:
+                m = materials[o["material"]] if "material" in o else {"type": "diffuse", "reflectance": 0.5}
+                emission = m.get("emission")
+                d = self.shape(o, self.bsdf(m), emission if emission and any(np.atleast_1d(emission)) else None)
+            for side in ("interior", "exterior"):
+                if side in o:
+                    d[side] = self.medium_ref(o[side])
+            out[f"object{i}"] = d
         return out
 
 

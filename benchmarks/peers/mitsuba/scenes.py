@@ -12,6 +12,14 @@
   spheres10k   10,000 small spheres (diffuse in six colours, rough gold, smooth chrome) on a
                floor under an area light and a dim sky, generated with a fixed seed
   envmap       scenes/envmap.json: the lat-long sky with diffuse, rough gold, glass, chrome
+  cornell_fog  the Cornell box filled with fog: a null box around the room (10 mm beyond its
+               walls, lamp included; 10 mm of fog stand in front of the open side) holding a
+               homogeneous medium of albedo 0.8, forward scattering (g = 0.3), optical depth
+               about 0.8 across the room. (A box inset inside the walls, which leaves the lamp
+               0.7 mm outside the fog, is where Mitsuba 3.9 and lancer disagree: README.)
+  medium_sphere a sphere of coloured scattering medium (null boundary; sigma_s 1.0/1.6/2.4,
+               sigma_a 0.1, g = 0.5: null collisions in the thinner channels) on a diffuse floor
+               under a square area light, with a dim constant sky
 """
 import json
 import pathlib
@@ -57,6 +65,37 @@ def spheres10k(n=10000, seed=7):
     }
 
 
+def cornell_fog():
+    scene = json.loads((REPO / "scenes" / "cornell.json").read_text())
+    scene["media"] = {"fog": {"type": "homogeneous", "sigma_a": 0.0003, "sigma_s": 0.0012,
+                              "phase": {"type": "hg", "g": 0.3}}}
+    scene["objects"].append({"type": "box", "name": "fog volume", "min": [-10, -10, -10], "max": [566, 559, 570],
+                             "material": "null", "interior": "fog"})
+    return scene
+
+
+def medium_sphere():
+    return {
+        "lancer": 1,
+        "camera": {"type": "perspective", "position": [0, 1.6, 5], "look_at": [0, 0.9, 0], "fov": 38},
+        "film": {"width": 256, "height": 192, "spp": 16, "seed": 0, "filter": "box"},
+        "background": [0.03, 0.04, 0.06],
+        "integrator": {"type": "path", "max_depth": 16},
+        "media": {"cloud": {"type": "homogeneous", "sigma_a": 0.1, "sigma_s": [1.0, 1.6, 2.4],
+                            "phase": {"type": "hg", "g": 0.5}}},
+        "lights": [{"type": "area", "name": "panel", "radiance": [9, 8.5, 8],
+                    "shape": {"type": "quad", "corner": [-0.75, 3.5, -0.75], "edge_u": [1.5, 0, 0],
+                              "edge_v": [0, 0, 1.5]}}],  # edge_u x edge_v = -y: facing down
+        "materials": {"floor": {"type": "diffuse", "reflectance": [0.6, 0.6, 0.55]}},
+        "objects": [
+            {"type": "quad", "name": "floor", "material": "floor", "corner": [-6, 0, 6], "edge_u": [12, 0, 0],
+             "edge_v": [0, 0, -12]},
+            {"type": "sphere", "name": "cloud", "center": [0, 1, 0], "radius": 1, "material": "null",
+             "interior": "cloud"},
+        ],
+    }
+
+
 def load(name):
     """(scene dict, base_dir) of a benchmark scene."""
     if name == "cornell":
@@ -71,7 +110,11 @@ def load(name):
         return spheres10k(), HERE
     if name == "envmap":
         return json.loads((REPO / "scenes" / "envmap.json").read_text()), REPO / "scenes"
+    if name == "cornell_fog":
+        return cornell_fog(), REPO / "scenes"
+    if name == "medium_sphere":
+        return medium_sphere(), HERE
     raise KeyError(name)
 
 
-NAMES = ["cornell", "whitted", "whitted_box", "spheres10k", "envmap"]
+NAMES = ["cornell", "whitted", "whitted_box", "spheres10k", "envmap", "cornell_fog", "medium_sphere"]
