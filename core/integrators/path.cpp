@@ -37,7 +37,7 @@
 // phase sampling) and continues in a direction drawn from the phase function (weight 1).
 // Null surfaces ("material": "null") are crossed without a vertex or a segment. The loop
 // is compiled twice (tracePath<kMedia>): scenes without media run the copy without any
-// medium code, chosen once per camera sample.
+// medium code, inlined into trace(), chosen once per camera sample.
 #include <cmath>
 #include <limits>
 
@@ -110,16 +110,22 @@ class PathIntegrator final : public Integrator {
 
   CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& cameraDifferential,
                      SampleStream& samples, RayCounters& counters) const override {
-    return media_ ? tracePath<true>(scene, cameraRay, cameraDifferential, samples, counters)
-                  : tracePath<false>(scene, cameraRay, cameraDifferential, samples, counters);
+    if (media_) return traceInMedia(scene, cameraRay, cameraDifferential, samples, counters);
+    return tracePath<false>(scene, cameraRay, cameraDifferential, samples, counters);  // inlined here
   }
 
  private:
   // Boundaries (null surfaces) a path crosses in a row before it is dropped.
   static constexpr int kMaxCrossings = 256;
 
+  [[gnu::noinline]] CameraSample traceInMedia(const Scene& scene, const Ray& cameraRay,
+                                              const RayDifferential& cameraDifferential, SampleStream& samples,
+                                              RayCounters& counters) const {
+    return tracePath<true>(scene, cameraRay, cameraDifferential, samples, counters);
+  }
+
   template <bool kMedia>
-  CameraSample tracePath(const Scene& scene, const Ray& cameraRay, const RayDifferential& cameraDifferential,
+  [[gnu::always_inline]] inline CameraSample tracePath(const Scene& scene, const Ray& cameraRay, const RayDifferential& cameraDifferential,
                          SampleStream& samples, RayCounters& counters) const {
     CameraSample out;
     ++counters.camera;

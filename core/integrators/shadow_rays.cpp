@@ -11,7 +11,7 @@ namespace lancer {
 namespace {
 
 // The shadow ray towards a light sample, from p (error box pError, normal ng).
-Ray shadowRay(const Vec3f& p, const Vec3f& pError, const Vec3f& ng, const LightSample& ls) {
+[[gnu::always_inline]] inline Ray shadowRay(const Vec3f& p, const Vec3f& pError, const Vec3f& ng, const LightSample& ls) {
   Ray r;
   r.origin = offsetRayOrigin(p, pError, ng, ls.wi);
   r.mask = kShadowRayMask;
