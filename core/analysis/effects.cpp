@@ -3,6 +3,7 @@
 #include <set>
 
 #include "core/integrators/integrator.h"
+#include "core/media/medium.h"
 
 namespace lancer {
 
@@ -74,6 +75,22 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
     b.request("gouraud_vertex_lighting", "{} have no vertices and fall back to phong", quotedList(gouraudFallback));
   for (size_t i = 0; i < scene.lights.size(); ++i) scene.lights[i]->declareEffects(b, lightLabel(*scene.lights[i], i));
   scene.camera->declareEffects(b);
+  // Media: each medium the camera or an object names declares what it needs there.
+  auto declareMedium = [&](MediumId id, const std::string& where) {
+    if (id != kVacuum) scene.medium(id)->declareEffects(b, where);
+  };
+  declareMedium(scene.cameraMedium, "around the camera");
+  std::vector<std::string> nullBoundaries;
+  scene.forEachSurface([&](const SceneObject& o) {
+    declareMedium(o.interior, "inside " + o.name);
+    declareMedium(o.exterior, "outside " + o.name);
+    if (o.material->nullSurface) nullBoundaries.push_back(quoted(o.name));
+  });
+  if (b.requested("media") && !nullBoundaries.empty())
+    b.request("media", "null surfaces {} are medium boundaries", quotedList(nullBoundaries));
+  if (!scene.media.empty() && !b.requested("media"))
+    b.decide("media", false, std::to_string(scene.media.size()) +
+                           " medium(s) declared, but neither the camera nor an object names one");
   for (const auto& pass : scene.passes) pass->declareEffects(b);
   if (b.requested("textures"))
     for (const auto& t : scene.textures)

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/integrators/integrator.h"
 #include "core/lights/area_light.h"
+#include "core/media/media_params.h"
 #include "core/plugin/build_context.h"
 #include "core/scene/instances.h"
 
@@ -70,6 +71,7 @@ void requireTypes(const Params& root, Scene& scene) {
   };
   eachEntry("textures", TypeCategory::Texture);
   eachEntry("materials", TypeCategory::Material);
+  eachEntry("media", TypeCategory::Medium);
   eachItem("lights", TypeCategory::Light);
   eachItem("objects", TypeCategory::Shape);
   eachItem("passes", TypeCategory::Pass);
@@ -176,8 +178,11 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
                          : context.create<Integrator>(TypeCategory::Integrator, Params(defaultIntegrator, scene.name, "integrator"));
   scene.integratorSettings = scene.integrator->settings;
 
+  readMedia(root, context, scene);  // before the camera and the objects, which name media
   if (root.has("camera")) {
-    scene.camera = context.create<Camera>(TypeCategory::Camera, root.object("camera"));
+    Params cp = root.object("camera");
+    scene.cameraMedium = readCameraMedium(cp, scene);
+    scene.camera = context.create<Camera>(TypeCategory::Camera, cp);
   } else {
     Json defaults = Json::object({{"type", "perspective"}});
     scene.camera = context.create<Camera>(TypeCategory::Camera, Params(defaults, scene.name, "camera"));
@@ -263,7 +268,9 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
       object.name = op.string("name", group.path + "[" + std::to_string(i) + "]");
       object.path = op.path();
       object.type = op.string("type");
-      if (op.has("material")) {
+      if (op.has("material") && op.string("material") == kNullMaterialName) {
+        object.material = nullMaterial(scene);
+      } else if (op.has("material")) {
         std::string m = op.string("material");
         auto it = materials.find(m);
         if (it == materials.end()) op.fail("material", "unknown material '" + m + "'");
@@ -274,6 +281,7 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
       object.shading = readShading(op);
       object.visibleToCamera = op.boolean("visible_to_camera", true);
       object.castsShadows = op.boolean("casts_shadows", true);
+      readObjectMedia(op, scene, object);
       object.shape = context.create<Shape>(TypeCategory::Shape, op);
       if (op.has("transform")) setObjectTransform(object, readTransform(op, "transform"));
       if (object.shading == ShadingMode::Gouraud && !object.shape->triangleMesh())

@@ -26,11 +26,14 @@ class Integrator;
 class Camera;
 class Accelerator;
 class Pass;
+class Medium;
 
 // The plugin interface version. Bump it whenever a class a plugin derives from or
 // calls into (Params, BuildContext, Shape, Material, Texture, Light, Integrator,
 // Camera, EmbreeScene, Pass, Medium) changes layout or virtual functions.
-constexpr int kPluginAbiVersion = 4;
+// 5: open type categories, passes, declared effects, the medium category, Ray::medium,
+// Material::nullSurface, SceneObject's media, curves and instances.
+constexpr int kPluginAbiVersion = 5;
 
 // A category of types, by name: "shape", "material", ... The core's categories are
 // named below; a plugin may open a category of its own (TypeCategory{"groom"}) and

@@ -1,5 +1,7 @@
 #include "core/scene/scene.h"
 
+#include "core/media/medium.h"
+
 namespace lancer {
 
 Scene::Scene() = default;

@@ -19,6 +19,8 @@
 
 namespace lancer {
 
+class Medium;
+
 enum class ShadingMode { Flat, Gouraud, Phong };
 enum class PixelFilter { Box, Gaussian };
 
@@ -36,6 +38,16 @@ struct SceneObject {
   // object space (solid textures, box projections). Identity without a transform.
   Linear3 vectorToObject, normalToObject;
   bool hasTransform = false;
+  // The media inside and outside the surface (`interior`, `exterior`; kVacuum when not
+  // given). Only when they differ is the surface a medium transition; a ray crossing any
+  // other surface keeps the medium it travels in.
+  MediumId interior = kVacuum, exterior = kVacuum;
+  bool mediumTransition() const { return interior != exterior; }
+  // The medium on the far side for a ray crossing the surface; enteringFront: the ray
+  // arrives on the side of the outward normal (it goes inside).
+  MediumId crossedMedium(bool enteringFront, MediumId current) const {
+    return interior == exterior ? current : (enteringFront ? interior : exterior);
+  }
   // An instance ("type": "instance", core/scene/instances.h) has no surface and no
   // material of its own: it holds one object per object of its prototype (index = that
   // object's geometry id in the prototype's Embree scene), with the prototype object's
@@ -91,6 +103,10 @@ struct Scene {
   std::vector<std::unique_ptr<Pass>> passes;
   mutable PassResults passResults;
   std::vector<std::filesystem::path> inputFiles;  // every file the scene read (cache keys)
+  // The "media" table in file order; MediumId i > 0 is media[i - 1] (see medium()).
+  std::vector<std::unique_ptr<Medium>> media;
+  MediumId cameraMedium = kVacuum;  // camera.medium
+  const Medium* medium(MediumId id) const { return id == kVacuum ? nullptr : media[id - 1].get(); }
   std::unique_ptr<Camera> camera;
   FilmSettings film;
   IntegratorSettings integratorSettings;

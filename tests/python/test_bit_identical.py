@@ -20,6 +20,8 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 OVERRIDES = ["film.width=48", "film.height=36", "film.spp=2"]
 SCENES = sorted(p.stem for p in (ROOT / "scenes").glob("*.json"))
+# Scenes made after 8d76175 for what it could not render: they have no earlier image.
+NEWER = {"media"}
 
 
 def image_hash(lancer, name):
@@ -40,7 +42,10 @@ def reference():
 def test_scene_renders_bit_for_bit_as_before(name):
     import lancer
     expected = reference()
-    assert name in expected, f"scenes/{name}.json is new: add its hash (see this file's docstring)"
+    if name in NEWER:
+        assert name not in expected
+        return
+    assert name in expected, f"scenes/{name}.json is new: add its hash (see this file's docstring), or to NEWER"
     assert image_hash(lancer, name) == expected[name]
 
 
@@ -54,4 +59,4 @@ def test_the_hash_sees_one_ulp():
 
 if __name__ == "__main__":
     import lancer
-    print(json.dumps({name: image_hash(lancer, name) for name in SCENES}, indent=1))
+    print(json.dumps({name: image_hash(lancer, name) for name in SCENES if name not in NEWER}, indent=1))
