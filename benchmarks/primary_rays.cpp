@@ -45,18 +45,17 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "core/error.h"
 #include "core/film/film.h"
 #include "core/integrators/integrator.h"
+#include "core/loader/scene_loader.h"
 #include "core/render/renderer.h"
 #include "core/sampling/sample_stream.h"
-#include "core/loader/scene_loader.h"
 
 // Under `valgrind --tool=callgrind --instr-atstart=no` only the timed kernels are
 // instrumented (scene generation, the BVH build and the warm-ups run uninstrumented).

@@ -14,10 +14,10 @@
 #include "core/bench/accuracy.h"
 #include "core/error.h"
 #include "core/image/image_io.h"
-#include "core/render/output.h"
-#include "core/render/report.h"
-#include "core/render/renderer.h"
 #include "core/loader/scene_loader.h"
+#include "core/render/output.h"
+#include "core/render/renderer.h"
+#include "core/render/report.h"
 
 namespace py = pybind11;
 using namespace lancer;
@@ -111,13 +111,22 @@ PYBIND11_MODULE(_lancer, m) {
       .def_property_readonly("height", [](const PyScene& s) { return s.scene->film.height; })
       .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; });
 
-  m.def("load_file", [](const std::string& path, const std::vector<std::string>& overrides) {
-    return PyScene{std::shared_ptr<RenderScene>(loadSceneFile(path, overrides)), nullptr};
-  }, py::arg("path"), py::arg("overrides") = std::vector<std::string>{});
-  m.def("load_json", [](const std::string& text, const std::string& name, const std::string& baseDir,
-                        const std::vector<std::string>& overrides) {
-    return PyScene{std::shared_ptr<RenderScene>(loadSceneJson(parseJsonText(text, name), name, baseDir, overrides)), nullptr};
-  }, py::arg("text"), py::arg("name"), py::arg("base_dir"), py::arg("overrides") = std::vector<std::string>{});
+  m.def(
+      "load_file",
+      [](const std::string& path, const std::vector<std::string>& overrides) {
+        return PyScene{std::shared_ptr<RenderScene>(loadSceneFile(path, overrides)), nullptr};
+      },
+      py::arg("path"), py::arg("overrides") = std::vector<std::string>{});
+  m.def(
+      "load_json",
+      [](const std::string& text, const std::string& name, const std::string& baseDir,
+         const std::vector<std::string>& overrides) {
+        return PyScene{
+            std::shared_ptr<RenderScene>(loadSceneJson(parseJsonText(text, name), name, baseDir, overrides)),
+            nullptr};
+      },
+      py::arg("text"), py::arg("name"), py::arg("base_dir"),
+      py::arg("overrides") = std::vector<std::string>{});
   m.def("bench_accuracy", [](const std::string& path, const std::vector<std::string>& integrators,
                              const std::vector<int>& spp, const std::vector<int>& maxDepth,
                              const std::vector<double>& minContribution, int referenceSpp, int referenceMaxDepth,

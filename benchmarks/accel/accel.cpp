@@ -49,9 +49,9 @@
 
 #include "core/error.h"
 #include "core/geometry/triangle_mesh.h"
-#include "core/plugin/plugin_loader.h"
-#include "core/plugin/build_context.h"
 #include "core/loader/scene_loader.h"
+#include "core/plugin/build_context.h"
+#include "core/plugin/plugin_loader.h"
 
 namespace {
 

@@ -23,14 +23,14 @@
 // sqrt((sqrt(x*x + y*y) - 1)^2 + z*z) - 0.25, an exact distance (lipschitz 1).
 //
 // Prints a table and, as its last line, one JSON object. Plot: plot.py.
-#include <algorithm>
 #include <time.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/geometry/triangle_mesh.h"
 #include "core/plugin/build_context.h"

@@ -25,17 +25,16 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "core/error.h"
 #include "core/geometry/solid.h"
+#include "core/loader/scene_loader.h"
+#include "core/plugin/build_context.h"
 #include "core/plugin/plugin_loader.h"
 #include "core/plugin/registry.h"
-#include "core/plugin/build_context.h"
-#include "core/loader/scene_loader.h"
 
 using namespace lancer;
 

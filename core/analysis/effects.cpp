@@ -15,12 +15,16 @@ std::string lightLabel(const Light& light, size_t index) {
   return label + ")";
 }
 
-std::string quoted(const std::string& name) { return "'" + name + "'"; }
+std::string quoted(const std::string& name) {
+  return "'" + name + "'";
+}
 
 // The entries every report has, in report order, each with its reason when nothing in
 // the scene calls for it. Parts and plugins may declare more.
-void declareReportEntries(EffectsBuilder& b, const Scene& scene, const std::vector<std::string>& gouraudFallback) {
-  for (size_t i = 0; i < scene.lights.size(); ++i) b.declare("shadow_rays " + lightLabel(*scene.lights[i], i), "");
+void declareReportEntries(EffectsBuilder& b, const Scene& scene,
+                          const std::vector<std::string>& gouraudFallback) {
+  for (size_t i = 0; i < scene.lights.size(); ++i)
+    b.declare("shadow_rays " + lightLabel(*scene.lights[i], i), "");
   b.declare("direct_lighting", "the scene has no lights other than ambient");
   b.declare("area_light_sampling", "no area lights");
   b.declare("ambient", "no ambient light");
@@ -38,15 +42,16 @@ void declareReportEntries(EffectsBuilder& b, const Scene& scene, const std::vect
                 ? "no mesh asks for shading: gouraud"
                 : quotedList(gouraudFallback) + " have no vertices and fall back to phong");
   b.declare("environment", "no environment light");
-  b.declare("next_event_estimation", "the integrator does not sample lights (next-event estimation with MIS)");
+  b.declare("next_event_estimation",
+            "the integrator does not sample lights (next-event estimation with MIS)");
   b.declare("indirect_lighting", "the integrator does not follow diffuse and glossy interreflection");
   b.declare("russian_roulette", "the integrator does not end paths by Russian roulette");
   b.declare("depth_of_field", "pinhole camera (aperture 0)");
   b.declare("media", "no medium in the scene");
   // What the core's shared functions (shadeHit, the cut-out visibility, shadow rays,
   // the render loop's differentials and lens) do under every integrator.
-  for (const char* e : {"textures", "bump_mapping", "alpha_cutouts", "ray_differentials", "transparent_shadows",
-                        "depth_of_field"})
+  for (const char* e : {"textures", "bump_mapping", "alpha_cutouts", "ray_differentials",
+                        "transparent_shadows", "depth_of_field"})
     b.handle(e);
 }
 
@@ -62,7 +67,8 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   scene.forEachSurface([&](const SceneObject& o) {  // instances count by their prototypes' objects
     if (used.insert(o.material).second) usedInOrder.push_back(o.material);
     if (o.castsShadows) ++castingShadows;
-    if (o.shading == ShadingMode::Gouraud) (o.shape->triangleMesh() ? gouraud : gouraudFallback).push_back(quoted(o.name));
+    if (o.shading == ShadingMode::Gouraud)
+      (o.shape->triangleMesh() ? gouraud : gouraudFallback).push_back(quoted(o.name));
   });
 
   EffectsBuilder b;
@@ -70,10 +76,14 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   integrator.declareEffects(b, scene);
 
   for (const Material* m : usedInOrder) m->declareEffects(b);
-  for (const std::string& name : gouraud) b.request("gouraud_vertex_lighting", "per-vertex lighting for", name);
+  scene.forEachSurface([&](const SceneObject& o) { o.shape->declareEffects(b, quoted(o.name)); });
+  for (const std::string& name : gouraud)
+    b.request("gouraud_vertex_lighting", "per-vertex lighting for", name);
   if (!gouraud.empty() && !gouraudFallback.empty())
-    b.request("gouraud_vertex_lighting", "{} have no vertices and fall back to phong", quotedList(gouraudFallback));
-  for (size_t i = 0; i < scene.lights.size(); ++i) scene.lights[i]->declareEffects(b, lightLabel(*scene.lights[i], i));
+    b.request("gouraud_vertex_lighting", "{} have no vertices and fall back to phong",
+              quotedList(gouraudFallback));
+  for (size_t i = 0; i < scene.lights.size(); ++i)
+    scene.lights[i]->declareEffects(b, lightLabel(*scene.lights[i], i));
   scene.camera->declareEffects(b);
   // Media: each medium the camera or an object names declares what it needs there.
   auto declareMedium = [&](MediumId id, const std::string& where) {
@@ -89,8 +99,9 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   if (b.requested("media") && !nullBoundaries.empty())
     b.request("media", "null surfaces {} are medium boundaries", quotedList(nullBoundaries));
   if (!scene.media.empty() && !b.requested("media"))
-    b.decide("media", false, std::to_string(scene.media.size()) +
-                           " medium(s) declared, but neither the camera nor an object names one");
+    b.decide("media", false,
+             std::to_string(scene.media.size()) +
+                 " medium(s) declared, but neither the camera nor an object names one");
   for (const auto& pass : scene.passes) pass->declareEffects(b);
   if (b.requested("textures"))
     for (const auto& t : scene.textures)
@@ -101,12 +112,13 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   // Shadow rays, per light: the light's shadows key, the objects that cast shadows, and
   // whether the integrator lights from it at all.
   bool direct = b.runs("direct_lighting");
-  std::string noDirect = settings.maxDepth < 2 || !integrator.usesLighting()
-                             ? (integrator.usesLighting() ? "max_depth " + std::to_string(settings.maxDepth) +
-                                                                " leaves no segment after the camera ray"
-                                                          : "the '" + settings.type + "' integrator traces camera rays only") +
-                                   " (no direct lighting)"
-                             : "the '" + settings.type + "' integrator does no direct lighting";
+  std::string noDirect =
+      settings.maxDepth < 2 || !integrator.usesLighting()
+          ? (integrator.usesLighting() ? "max_depth " + std::to_string(settings.maxDepth) +
+                                             " leaves no segment after the camera ray"
+                                       : "the '" + settings.type + "' integrator traces camera rays only") +
+                " (no direct lighting)"
+          : "the '" + settings.type + "' integrator does no direct lighting";
   scene.shadowRays.assign(scene.lights.size(), 0);
   bool anyShadow = false;
   for (size_t i = 0; i < scene.lights.size(); ++i) {

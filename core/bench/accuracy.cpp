@@ -13,8 +13,8 @@
 #include "core/error.h"
 #include "core/image/image_io.h"
 #include "core/integrators/integrator.h"
-#include "core/render/renderer.h"
 #include "core/loader/scene_loader.h"
+#include "core/render/renderer.h"
 
 namespace lancer {
 

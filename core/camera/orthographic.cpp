@@ -1,8 +1,8 @@
 // "orthographic": parallel rays along the view direction; height is the world-space
 // height of the view, the width follows the image's aspect ratio.
 #include "core/camera/camera.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 

@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include "core/camera/camera.h"
+#include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/sample_stream.h"
-#include "core/plugin/build_context.h"
 
 namespace lancer {
 

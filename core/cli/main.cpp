@@ -1,7 +1,7 @@
 // lancer's command line:
-//   lancer render SCENE -o OUT.exr [--preview OUT.png] [--spp N] [--threads N] [--frame N] [--set KEY=VALUE ...]
-//   lancer info SCENE [--frame N] [--set KEY=VALUE ...]
-//   lancer bench accuracy SCENE [--out DIR] [--spp 1,4,16,64] [--max-depth 2,3,5,8]
+//   lancer render SCENE -o OUT.exr [--preview OUT.png] [--spp N] [--threads N] [--frame N] [--set KEY=VALUE
+//   ...] lancer info SCENE [--frame N] [--set KEY=VALUE ...] lancer bench accuracy SCENE [--out DIR] [--spp
+//   1,4,16,64] [--max-depth 2,3,5,8]
 //        [--min-contribution 0,0.01,0.1] [--integrators whitted,path] [--reference-spp N]
 //        [--reference-max-depth N] [--scale F] [--threads N] [--set KEY=VALUE ...]
 // Exit codes: 0 success, 1 error (one line on stderr), 130 interrupted (SIGINT).
@@ -13,15 +13,15 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
-#include <type_traits>
 #include <thread>
+#include <type_traits>
 
 #include "core/bench/accuracy.h"
 #include "core/cli/progress.h"
 #include "core/error.h"
+#include "core/loader/scene_loader.h"
 #include "core/render/output.h"
 #include "core/render/report.h"
-#include "core/loader/scene_loader.h"
 
 namespace {
 
@@ -71,7 +71,8 @@ int renderCommand(const std::string& scenePath, const lancer::OutputPaths& paths
 
   lancer::writeOutputs(*scene, *result, paths);
   const lancer::RayCounters& rays = result->rays;
-  uint64_t total = rays.camera + rays.shadow + rays.reflection + rays.refraction + rays.transparency + rays.medium;
+  uint64_t total =
+      rays.camera + rays.shadow + rays.reflection + rays.refraction + rays.transparency + rays.medium;
   std::fprintf(stderr, "lancer: %s: %dx%d, %d spp, %d threads, %.2f s, %srays/s, %llu NaN/Inf samples\n",
                paths.image.c_str(), scene->film.width, scene->film.height, result->spp, result->threads,
                result->seconds, lancer::formatRate(result->seconds > 0 ? total / result->seconds : 0).c_str(),

@@ -32,8 +32,9 @@ void ProgressBar::update(int64_t done, int64_t total, int spp) {
 void ProgressBar::updatePass(const std::string& name, int64_t done, int64_t total) {
   if (!interactive_) return;
   if (total > 0)
-    std::fprintf(stderr, "\rpass %s: %3d%% (%lld/%lld)      ", name.c_str(), int(100.0 * double(done) / double(total)),
-                 static_cast<long long>(done), static_cast<long long>(total));
+    std::fprintf(stderr, "\rpass %s: %3d%% (%lld/%lld)      ", name.c_str(),
+                 int(100.0 * double(done) / double(total)), static_cast<long long>(done),
+                 static_cast<long long>(total));
   else
     std::fprintf(stderr, "\rpass %s ...      ", name.c_str());
   std::fflush(stderr);

@@ -66,10 +66,13 @@ void EffectsBuilder::request(std::string_view name, const std::string& reason, c
       if (!subject.empty()) r.subjects.push_back(subject);
       return;
     }
-  e.reasons.push_back({reason, subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{subject}});
+  e.reasons.push_back(
+      {reason, subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{subject}});
 }
 
-void EffectsBuilder::handle(std::string_view name) { entry(name).handled = true; }
+void EffectsBuilder::handle(std::string_view name) {
+  entry(name).handled = true;
+}
 
 void EffectsBuilder::block(std::string_view name, std::string why) {
   Entry& e = entry(name);

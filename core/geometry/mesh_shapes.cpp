@@ -3,8 +3,8 @@
 #include "core/error.h"
 #include "core/geometry/mesh_solids.h"
 #include "core/geometry/triangle_mesh.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 

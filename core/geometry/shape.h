@@ -34,6 +34,7 @@ struct SurfaceSample {
 
 class TriangleMesh;
 class Solid;
+class EffectsBuilder;
 
 class Shape {
  public:
@@ -59,6 +60,10 @@ class Shape {
   // Closed shapes that can be CSG operands return their Solid view; others null.
   virtual const Solid* solid() const { return nullptr; }
   virtual std::string describe() const = 0;  // "mesh (12 triangles)", for reports
+  // The effects this shape calls for in the scene (`label` names its object, e.g.
+  // "'hair'"): none by default. A shape whose hits need more than the core's shading
+  // (a groom that wants its deep shadow maps) requests them here.
+  virtual void declareEffects(EffectsBuilder&, const std::string& /*label*/) const {}
 };
 
 // Reads an object's "transform" list (scale, rotate, translate, matrix) into one transform.

@@ -12,8 +12,8 @@
 #include "core/geometry/solid.h"
 #include "core/math/float_error.h"
 #include "core/math/quadratic.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 

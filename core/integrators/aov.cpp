@@ -4,12 +4,12 @@
 // look at a scene's geometry quickly, and by the primary-ray benchmark to measure the
 // engine's overhead over bare Embree.
 #include "core/effects/effects.h"
+#include "core/geometry/shape.h"
 #include "core/integrators/integrator.h"
 #include "core/integrators/shading.h"
 #include "core/integrators/visibility.h"
-#include "core/plugin/registry.h"
-#include "core/geometry/shape.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 
@@ -20,8 +20,8 @@ class AovIntegrator final : public Integrator {
   explicit AovIntegrator(const Params& params) { readCommon(params); }
   bool usesLighting() const override { return false; }
   void declareEffects(EffectsBuilder& b, const Scene&) const override {
-    declareSecondaryRays(b, {"direct_lighting", "area_light_sampling", "reflection", "refraction", "transparency",
-                             "emission", "ambient", "environment", "media"});
+    declareSecondaryRays(b, {"direct_lighting", "area_light_sampling", "reflection", "refraction",
+                             "transparency", "emission", "ambient", "environment", "media"});
   }
 
   CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& differential,

@@ -13,7 +13,8 @@ void Integrator::readCommon(const Params& params) {
 
 bool Integrator::declareSecondaryRays(EffectsBuilder& b, std::initializer_list<const char*> effects) const {
   if (usesLighting() && settings.maxDepth >= 2) return true;
-  std::string why = usesLighting() ? "max_depth " + std::to_string(settings.maxDepth) + " leaves no segment after the camera ray"
+  std::string why = usesLighting() ? "max_depth " + std::to_string(settings.maxDepth) +
+                                         " leaves no segment after the camera ray"
                                    : "the '" + settings.type + "' integrator traces camera rays only";
   for (const char* effect : effects) b.block(effect, why);
   return false;

@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <initializer_list>
 
-#include "core/scene/scene.h"
 #include "core/sampling/sample_stream.h"
+#include "core/scene/scene.h"
 
 namespace lancer {
 
@@ -19,7 +19,10 @@ struct RayCounters {
   uint64_t nonFinite = 0;     // samples whose radiance was NaN or Inf (set to zero)
   RayCounters& operator+=(const RayCounters& o) {
     camera += o.camera; shadow += o.shadow; reflection += o.reflection; refraction += o.refraction;
-    transparency += o.transparency; medium += o.medium; invalid += o.invalid; nonFinite += o.nonFinite;
+    transparency += o.transparency;
+    medium += o.medium;
+    invalid += o.invalid;
+    nonFinite += o.nonFinite;
     return *this;
   }
 };

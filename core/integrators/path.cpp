@@ -51,9 +51,9 @@
 #include "core/lights/environment_light.h"
 #include "core/math/float_error.h"
 #include "core/media/tracking.h"
+#include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/warps.h"
-#include "core/plugin/build_context.h"
 
 namespace lancer {
 
@@ -68,17 +68,20 @@ class PathIntegrator final : public Integrator {
                           "transparency", "emission", "environment", "next_event_estimation",
                           "indirect_lighting", "russian_roulette", "media"})
       b.handle(e);
-    bool secondary = declareSecondaryRays(
-        b, {"direct_lighting", "area_light_sampling", "reflection", "refraction", "transparency",
-            "next_event_estimation", "indirect_lighting"});
-    b.block("gouraud_vertex_lighting", "the path integrator shades every hit (gouraud meshes are shaded as phong)");
+    bool secondary =
+        declareSecondaryRays(b, {"direct_lighting", "area_light_sampling", "reflection", "refraction",
+                                 "transparency", "next_event_estimation", "indirect_lighting"});
+    b.block("gouraud_vertex_lighting",
+            "the path integrator shades every hit (gouraud meshes are shaded as phong)");
     bool environments = false;
     for (const auto& light : scene.lights) environments = environments || light->isEnvironment();
     if (environments) b.request("direct_lighting", "environment lights are sampled by next-event estimation");
     bool background = !isBlack(scene.background) && !environments;
-    if (background) b.request("environment", "under path the background is a constant environment lighting the scene");
+    if (background)
+      b.request("environment", "under path the background is a constant environment lighting the scene");
     if (secondary && (!scene.lights.empty() || background))
-      b.request("next_event_estimation", "one light sample per vertex, MIS (power heuristic) with BSDF sampling");
+      b.request("next_event_estimation",
+                "one light sample per vertex, MIS (power heuristic) with BSDF sampling");
     std::string depth = "max_depth " + std::to_string(settings.maxDepth);
     b.request("indirect_lighting", depth + ": BSDF-sampled paths");
     if (settings.maxDepth < 3) b.block("indirect_lighting", depth + " stops at direct light");
@@ -144,14 +147,15 @@ class PathIntegrator final : public Integrator {
   static constexpr int kMaxCrossings = 256;
 
   [[gnu::noinline]] CameraSample traceInMedia(const Scene& scene, const Ray& cameraRay,
-                                              const RayDifferential& cameraDifferential, SampleStream& samples,
-                                              RayCounters& counters) const {
+                                              const RayDifferential& cameraDifferential,
+                                              SampleStream& samples, RayCounters& counters) const {
     return tracePath<true>(scene, cameraRay, cameraDifferential, samples, counters);
   }
 
   template <bool kMedia>
-  [[gnu::always_inline]] inline CameraSample tracePath(const Scene& scene, const Ray& cameraRay, const RayDifferential& cameraDifferential,
-                         SampleStream& samples, RayCounters& counters) const {
+  [[gnu::always_inline]] inline CameraSample tracePath(const Scene& scene, const Ray& cameraRay,
+                                                       const RayDifferential& cameraDifferential,
+                                                       SampleStream& samples, RayCounters& counters) const {
     CameraSample out;
     ++counters.camera;
     Color result(0.f), beta(1.f);
@@ -183,7 +187,8 @@ class PathIntegrator final : public Integrator {
         found = intersectSurfaceOrBoundary(scene, ray, rh);  // stops at null surfaces
         if (const Medium* medium = scene.medium(ray.medium)) {
           // The free flight up to the surface (cut-outs skipped on the way move the ray on).
-          float tEnd = found ? length(ray.origin + ray.direction * rh.t - start) : std::numeric_limits<float>::infinity();
+          float tEnd = found ? length(ray.origin + ray.direction * rh.t - start)
+                             : std::numeric_limits<float>::infinity();
           MediumScattering ms;
           if (sampleFreeFlight(*medium, start, dir, tEnd, samples, beta, result, ms)) {
             // A scattering event: a vertex of the path.
@@ -309,7 +314,8 @@ class PathIntegrator final : public Integrator {
       if (!survivesRoulette(beta, etaProduct, depth, samples)) break;
       [[maybe_unused]] const MediumId current = ray.medium;
       ray = spawn(hit, bs.wi);
-      if constexpr (kMedia) ray.medium = bs.transmission ? shaded.object->crossedMedium(frontFace, current) : current;
+      if constexpr (kMedia)
+        ray.medium = bs.transmission ? shaded.object->crossedMedium(frontFace, current) : current;
       if (!bs.delta)
         differential.valid = false;
       else if (bs.transmission)
@@ -368,7 +374,8 @@ class PathIntegrator final : public Integrator {
   }
 
   // One sample of light e seen from p; lightPdf its density in solid angle (0 for delta lights).
-  static bool sampleLight(const Entry& e, const Vec3f& p, SampleStream& samples, LightSample& ls, float& lightPdf) {
+  static bool sampleLight(const Entry& e, const Vec3f& p, SampleStream& samples, LightSample& ls,
+                          float& lightPdf) {
     if (e.env) {
       Vec2f u = samples.next2D();
       if (!e.env->sampleDirection(u, ls.wi, ls.value, lightPdf)) return false;
@@ -406,7 +413,8 @@ class PathIntegrator final : public Integrator {
     if (e.shadowTest) {
       if constexpr (kMedia) {
         MediumId start = cosG > 0 ? medium : shaded.object->crossedMedium(sc.frontFace, medium);
-        Color transmittance = shadowTransmittanceInMedia(scene, hit.p, hit.pError, hit.ng, ls, start, samples, counters);
+        Color transmittance =
+            shadowTransmittanceInMedia(scene, hit.p, hit.pError, hit.ng, ls, start, samples, counters);
         if (isBlack(transmittance)) return Color(0.f);
         c *= transmittance;
       } else {
@@ -421,7 +429,8 @@ class PathIntegrator final : public Integrator {
   // The light sample of a scattering event at p in `medium` (wo towards where the path came
   // from): phase function times light, MIS-weighted against phase sampling.
   Color directLightInMedium(const Scene& scene, const Entry& e, const PhaseFunction& phase, const Vec3f& p,
-                            const Vec3f& wo, MediumId medium, SampleStream& samples, RayCounters& counters) const {
+                            const Vec3f& wo, MediumId medium, SampleStream& samples,
+                            RayCounters& counters) const {
     LightSample ls;
     float lightPdf = 0;
     if (!sampleLight(e, p, samples, ls, lightPdf)) return Color(0.f);
@@ -429,7 +438,8 @@ class PathIntegrator final : public Integrator {
     if (!(f > 0)) return Color(0.f);
     Color c = ls.value * (f / selectPdf_);
     if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, phase.pdf(wo, ls.wi));
-    if (e.shadowTest) c *= shadowTransmittanceInMedia(scene, p, Vec3f(0.f), Vec3f(0.f), ls, medium, samples, counters);
+    if (e.shadowTest)
+      c *= shadowTransmittanceInMedia(scene, p, Vec3f(0.f), Vec3f(0.f), ls, medium, samples, counters);
     return c;
   }
 

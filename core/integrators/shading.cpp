@@ -1,9 +1,9 @@
-#include "core/effects/core_effects.h"
 #include "core/integrators/shading.h"
 
 #include <algorithm>
 #include <cmath>
 
+#include "core/effects/core_effects.h"
 #include "core/integrators/visibility.h"
 #include "core/math/optics.h"
 

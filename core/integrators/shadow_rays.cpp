@@ -1,8 +1,8 @@
-#include "core/effects/core_effects.h"
 #include "core/integrators/shadow_rays.h"
 
 #include <limits>
 
+#include "core/effects/core_effects.h"
 #include "core/integrators/visibility.h"
 #include "core/math/float_error.h"
 #include "core/media/tracking.h"
@@ -12,7 +12,8 @@ namespace lancer {
 namespace {
 
 // The shadow ray towards a light sample, from p (error box pError, normal ng).
-[[gnu::always_inline]] inline Ray shadowRay(const Vec3f& p, const Vec3f& pError, const Vec3f& ng, const LightSample& ls) {
+[[gnu::always_inline]] inline Ray shadowRay(const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
+                                            const LightSample& ls) {
   Ray r;
   r.origin = offsetRayOrigin(p, pError, ng, ls.wi);
   r.mask = kShadowRayMask;
@@ -91,7 +92,8 @@ Color shadowTransmittanceInMedia(const Scene& scene, const Vec3f& p, const Vec3f
     const Material& material = *object.material;
     SurfaceHit hitRecord = object.shape->surfaceHit(r, rh);
     if (!material.nullSurface) {
-      if (!scene.effects.runs(effects::kTransparentShadows) || !material.transparency.enabled()) return Color(0.f);
+      if (!scene.effects.runs(effects::kTransparentShadows) || !material.transparency.enabled())
+        return Color(0.f);
       float t = material.transparency.at(dot(hitRecord.ns, d), pointQuery(object, hitRecord));
       if (t <= 0) return Color(0.f);
       transmittance *= t;

@@ -22,8 +22,8 @@
 #include "core/lights/environment_light.h"
 #include "core/math/float_error.h"
 #include "core/math/optics.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 
@@ -37,7 +37,8 @@ class WhittedIntegrator final : public Integrator {
     for (const char* e : {"direct_lighting", "area_light_sampling", "ambient", "reflection", "refraction",
                           "transparency", "emission", "gouraud_vertex_lighting", "environment"})
       b.handle(e);
-    declareSecondaryRays(b, {"direct_lighting", "area_light_sampling", "reflection", "refraction", "transparency"});
+    declareSecondaryRays(
+        b, {"direct_lighting", "area_light_sampling", "reflection", "refraction", "transparency"});
     b.block("media", "under whitted, media count as vacuum");
   }
 
@@ -84,14 +85,16 @@ class WhittedIntegrator final : public Integrator {
     if (depth >= settings.maxDepth) return result;  // the last segment sees emitters only
 
     // n_z from the unperturbed normal, as shadow rays see it.
-    float t =
-        scene.effects.runs(effects::kTransparency) ? m.transparency.at(dot(s.sc.texture.n, s.sc.wo), s.sc.texture) : 0.0f;
+    float t = scene.effects.runs(effects::kTransparency)
+                  ? m.transparency.at(dot(s.sc.texture.n, s.sc.wo), s.sc.texture)
+                  : 0.0f;
     Color surface = directLight(scene, s, eye, depth == 1 && scene.camera->isParallel(), samples, counters);
     if (scene.effects.runs(effects::kAmbient)) surface += m.diffuse(s.sc) * ambient_;
 
     Color surfaceWeight = weight * (1 - t);
     Color kr(0.f), kt(0.f);
-    if (scene.effects.runs(effects::kReflection) || scene.effects.runs(effects::kRefraction)) m.whittedWeights(s.sc, kr, kt);
+    if (scene.effects.runs(effects::kReflection) || scene.effects.runs(effects::kRefraction))
+      m.whittedWeights(s.sc, kr, kt);
     if (!scene.effects.runs(effects::kReflection)) kr = Color(0.f);
     if (scene.effects.runs(effects::kRefraction)) {
       if (!isBlack(kt)) {

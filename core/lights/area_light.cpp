@@ -1,7 +1,7 @@
 #include "core/lights/area_light.h"
 
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 

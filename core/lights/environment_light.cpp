@@ -4,9 +4,9 @@
 
 #include "core/error.h"
 #include "core/image/image_io.h"
+#include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/warps.h"
-#include "core/plugin/build_context.h"
 
 namespace lancer {
 

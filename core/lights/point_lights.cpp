@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "core/lights/light.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 

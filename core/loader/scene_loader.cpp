@@ -1,10 +1,10 @@
 #include "core/loader/scene_loader.h"
 
 #include <chrono>
-#include <optional>
-#include <set>
 #include <cmath>
 #include <fstream>
+#include <optional>
+#include <set>
 #include <sstream>
 
 #include "core/analysis/effects.h"
@@ -75,7 +75,8 @@ void requireTypes(const Params& root, Scene& scene) {
   eachItem("lights", TypeCategory::Light);
   eachItem("objects", TypeCategory::Shape);
   eachItem("passes", TypeCategory::Pass);
-  if (root.has("integrator") && root.raw("integrator").is_object()) need(TypeCategory::Integrator, root.object("integrator"));
+  if (root.has("integrator") && root.raw("integrator").is_object())
+    need(TypeCategory::Integrator, root.object("integrator"));
   if (root.has("accelerator") && root.raw("accelerator").is_object()) {
     Params ap = root.object("accelerator");
     if (ap.has("type") && ap.raw("type") != "embree") need(TypeCategory::Accelerator, ap);
@@ -118,7 +119,8 @@ void readFilm(const Params& p, FilmSettings& film) {
   if (int64_t(film.width) * film.height > kMaxPixels)
     p.fail("", "expected at most " + std::to_string(kMaxPixels) + " pixels (16384 x 16384), got " +
                    std::to_string(film.width) + " x " + std::to_string(film.height));
-  film.filter = p.choice("filter", {"box", "gaussian"}, "box") == "gaussian" ? PixelFilter::Gaussian : PixelFilter::Box;
+  film.filter =
+      p.choice("filter", {"box", "gaussian"}, "box") == "gaussian" ? PixelFilter::Gaussian : PixelFilter::Box;
   film.jitter = p.boolean("jitter", true);
   film.view = p.choice("view", {"standard", "raw"}, "standard");
   if (p.has("aovs")) {
@@ -127,7 +129,8 @@ void readFilm(const Params& p, FilmSettings& film) {
     film.aovs.clear();
     for (size_t i = 0; i < list.size(); ++i) {
       std::string key = "aovs[" + std::to_string(i) + "]";
-      if (!list[i].is_string()) p.fail(key, "expected one of 'albedo', 'normal', 'depth', 'variance', got " + describeJson(list[i]));
+      if (!list[i].is_string())
+        p.fail(key, "expected one of 'albedo', 'normal', 'depth', 'variance', got " + describeJson(list[i]));
       std::string name = list[i].get<std::string>();
       if (name != "albedo" && name != "normal" && name != "depth" && name != "variance")
         p.fail(key, "expected one of 'albedo', 'normal', 'depth', 'variance', got '" + name + "'");
@@ -139,13 +142,14 @@ void readFilm(const Params& p, FilmSettings& film) {
     std::string got = ", got " + describeJson(p.raw("crop"));
     if (c.size() != 4) p.fail("crop", "expected four integers [x0, y0, x1, y1]" + got);
     for (int i = 0; i < 4; ++i) {
-      if (c[i] != std::floor(c[i]) || std::abs(c[i]) > 1e9) p.fail("crop", "expected four integers [x0, y0, x1, y1]" + got);
+      if (c[i] != std::floor(c[i]) || std::abs(c[i]) > 1e9)
+        p.fail("crop", "expected four integers [x0, y0, x1, y1]" + got);
       film.crop[i] = int(c[i]);
     }
-    if (!(0 <= film.crop[0] && film.crop[0] < film.crop[2] && film.crop[2] <= film.width && 0 <= film.crop[1] &&
-          film.crop[1] < film.crop[3] && film.crop[3] <= film.height))
-      p.fail("crop", "expected 0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height (" + std::to_string(film.width) +
-                         " x " + std::to_string(film.height) + ")" + got);
+    if (!(0 <= film.crop[0] && film.crop[0] < film.crop[2] && film.crop[2] <= film.width &&
+          0 <= film.crop[1] && film.crop[1] < film.crop[3] && film.crop[3] <= film.height))
+      p.fail("crop", "expected 0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height (" +
+                         std::to_string(film.width) + " x " + std::to_string(film.height) + ")" + got);
     film.hasCrop = true;
   }
   p.finish();
@@ -161,8 +165,8 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
   if (root.has("lancer")) {
     int version = root.integer("lancer", kSceneFormatVersion, 1);
     if (version > kSceneFormatVersion)
-      root.fail("lancer", "the scene has format version " + std::to_string(version) + ", this lancer reads version " +
-                              std::to_string(kSceneFormatVersion));
+      root.fail("lancer", "the scene has format version " + std::to_string(version) +
+                              ", this lancer reads version " + std::to_string(kSceneFormatVersion));
   }
   context.setFrame(root.integer("frame", 0, 0));
   scene.frame = context.frame();
@@ -175,7 +179,8 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
   Json defaultIntegrator = Json::object({{"type", "whitted"}});
   scene.integrator = root.has("integrator")
                          ? context.create<Integrator>(TypeCategory::Integrator, root.object("integrator"))
-                         : context.create<Integrator>(TypeCategory::Integrator, Params(defaultIntegrator, scene.name, "integrator"));
+                         : context.create<Integrator>(TypeCategory::Integrator,
+                                                      Params(defaultIntegrator, scene.name, "integrator"));
   scene.integratorSettings = scene.integrator->settings;
 
   readMedia(root, context, scene);  // before the camera and the objects, which name media
@@ -214,7 +219,8 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
   auto fallbackMaterial = [&]() {
     if (!defaultMaterial) {
       Json grey = Json::object({{"type", "phong"}, {"kd", 0.5}, {"name", "(default)"}});
-      auto m = context.create<Material>(TypeCategory::Material, Params(grey, scene.name, "(default material)"));
+      auto m =
+          context.create<Material>(TypeCategory::Material, Params(grey, scene.name, "(default material)"));
       defaultMaterial = m.get();
       scene.materials.push_back(std::move(m));
     }
@@ -256,7 +262,8 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
     uint32_t mask = kSecondaryRayMask | (object.visibleToCamera ? kCameraRayMask : 0u) |
                     (object.castsShadows ? kShadowRayMask : 0u);
     object.geomId = object.shape->attach(*scene.embree, mask);
-    if (object.geomId != scene.objects.size()) throw Error("internal: Embree geometry ids are not sequential");
+    if (object.geomId != scene.objects.size())
+      throw Error("internal: Embree geometry ids are not sequential");
     scene.objects.push_back(std::move(object));
   };
 
@@ -285,10 +292,12 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
       object.shape = context.create<Shape>(TypeCategory::Shape, op);
       if (op.has("transform")) setObjectTransform(object, readTransform(op, "transform"));
       if (object.shading == ShadingMode::Gouraud && !object.shape->triangleMesh())
-        context.note(object.name + ": " + object.shape->describe() + " has no vertices; shading gouraud falls back to phong");
+        context.note(object.name + ": " + object.shape->describe() +
+                     " has no vertices; shading gouraud falls back to phong");
       else if (object.shading == ShadingMode::Gouraud && object.material->normalPerturbation.enabled())
-        context.note(object.name + ": its material perturbs the normal, which has no per-vertex value; shading gouraud "
-                                   "lights it per hit (as phong)");
+        context.note(object.name +
+                     ": its material perturbs the normal, which has no per-vertex value; shading gouraud "
+                     "lights it per hit (as phong)");
       expandInstance(op, object);
       if (group.prototype)
         addToPrototype(group, std::move(object), op, context);
@@ -298,7 +307,8 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
   }
 
   if (root.has("lights")) {
-    for (const Params& lp : root.objects("lights")) scene.lights.push_back(context.create<Light>(TypeCategory::Light, lp));
+    for (const Params& lp : root.objects("lights"))
+      scene.lights.push_back(context.create<Light>(TypeCategory::Light, lp));
   }
   // The visible surfaces of area lights, and a light for every emitting object.
   for (EmitterObject& emitter : context.takeEmitters()) {
@@ -345,10 +355,12 @@ nlohmann::ordered_json parseJsonText(const std::string& text, const std::string&
     return nlohmann::ordered_json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     size_t line = 1;
-    for (size_t i = 0; i < std::min(text.size(), size_t(e.byte ? e.byte - 1 : 0)); ++i) line += text[i] == '\n';
+    for (size_t i = 0; i < std::min(text.size(), size_t(e.byte ? e.byte - 1 : 0)); ++i)
+      line += text[i] == '\n';
     std::string what = e.what();
     auto pos = what.find("syntax error");
-    throw Error(name + ":" + std::to_string(line) + ": invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+    throw Error(name + ":" + std::to_string(line) +
+                ": invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
   }
 }
 
@@ -375,7 +387,8 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
         throw Error("--set " + assignment + ": expected a list index, got '[" + digits + "]'");
       size_t index = std::stoul(digits);
       if (!node->is_array() || index >= node->size())
-        throw Error("--set " + assignment + ": " + key.substr(0, close + 1) + " is not an existing list entry");
+        throw Error("--set " + assignment + ": " + key.substr(0, close + 1) +
+                    " is not an existing list entry");
       node = &(*node)[index];
       i = close + 1;
     } else {
@@ -383,7 +396,8 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
       std::string part = key.substr(i, end == std::string::npos ? std::string::npos : end - i);
       if (part.empty()) throw Error("--set " + assignment + ": empty key name in '" + key + "'");
       if (node->is_null()) *node = nlohmann::ordered_json::object();  // a key the scene does not have yet
-      if (!node->is_object()) throw Error("--set " + assignment + ": " + key.substr(0, i - 1) + " is not an object");
+      if (!node->is_object())
+        throw Error("--set " + assignment + ": " + key.substr(0, i - 1) + " is not an object");
       node = &(*node)[part];
       i = end == std::string::npos ? key.size() : end;
     }
@@ -392,7 +406,8 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
 }
 
 std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
-                                     const std::filesystem::path& baseDir, const std::vector<std::string>& overrides) {
+                                           const std::filesystem::path& baseDir,
+                                           const std::vector<std::string>& overrides) {
   auto scene = std::make_unique<RenderScene>();
   scene->name = name;
   PhaseTimer timer(*scene);
@@ -406,7 +421,8 @@ std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const st
   return scene;
 }
 
-std::unique_ptr<RenderScene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides) {
+std::unique_ptr<RenderScene> loadSceneFile(const std::string& path,
+                                           const std::vector<std::string>& overrides) {
   auto start = Clock::now();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open scene file");

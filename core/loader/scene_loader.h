@@ -17,11 +17,12 @@ namespace lancer {
 constexpr int kSceneFormatVersion = 1;
 
 // overrides: "film.width=256", "objects[1].radius=0.5" (the value is JSON, or a bare string).
-std::unique_ptr<RenderScene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides = {});
+std::unique_ptr<RenderScene> loadSceneFile(const std::string& path,
+                                           const std::vector<std::string>& overrides = {});
 // A scene given as JSON (from Python): paths inside are relative to baseDir; messages name `name`.
 std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
-                                     const std::filesystem::path& baseDir,
-                                     const std::vector<std::string>& overrides = {});
+                                           const std::filesystem::path& baseDir,
+                                           const std::vector<std::string>& overrides = {});
 
 // Parses JSON text; syntax errors read "NAME:LINE: message".
 nlohmann::ordered_json parseJsonText(const std::string& text, const std::string& name);

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/plugin/build_context.h"
 #include "core/params/params.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer {
 

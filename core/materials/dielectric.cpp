@@ -24,8 +24,8 @@
 #include "core/effects/effects.h"
 #include "core/materials/material.h"
 #include "core/math/optics.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 

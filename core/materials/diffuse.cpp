@@ -4,9 +4,9 @@
 // Under whitted: the same BRDF for direct light, reflectance as the ambient factor, no
 // mirror or transmission recursion (it is phong with kd = reflectance, ks = 0).
 #include "core/materials/material.h"
+#include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/warps.h"
-#include "core/plugin/build_context.h"
 
 namespace lancer {
 

@@ -4,8 +4,8 @@
 
 #include "core/effects/effects.h"
 #include "core/math/optics.h"
-#include "core/sampling/warps.h"
 #include "core/plugin/build_context.h"
+#include "core/sampling/warps.h"
 
 namespace lancer {
 

@@ -15,9 +15,9 @@
 
 #include "core/materials/material.h"
 #include "core/math/optics.h"
+#include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
 #include "core/sampling/warps.h"
-#include "core/plugin/build_context.h"
 
 namespace lancer {
 

@@ -19,8 +19,8 @@
 #include <cstdio>
 
 #include "core/media/medium.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 

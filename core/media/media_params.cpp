@@ -14,14 +14,18 @@ MediumId readMediumName(const Params& params, const std::string& key, const Scen
     if (scene.media[i]->name == name) return MediumId(i + 1);
   std::string known;
   for (const auto& m : scene.media) known += (known.empty() ? "" : ", ") + m->name;
-  params.fail(key, "unknown medium '" + name + "'" + (known.empty() ? " (the scene has no media)" : " (known: " + known + ")"));
+  params.fail(key, "unknown medium '" + name + "'" +
+                       (known.empty() ? " (the scene has no media)" : " (known: " + known + ")"));
 }
 
 }  // namespace
 
 void readMedia(const Params& root, BuildContext& context, Scene& scene) {
-  if (root.has("materials") && root.raw("materials").is_object() && root.raw("materials").contains(kNullMaterialName))
-    root.object("materials").fail(kNullMaterialName, "'null' is the built-in null material (a medium boundary); choose another name");
+  if (root.has("materials") && root.raw("materials").is_object() &&
+      root.raw("materials").contains(kNullMaterialName))
+    root.object("materials")
+        .fail(kNullMaterialName,
+              "'null' is the built-in null material (a medium boundary); choose another name");
   if (!root.has("media")) return;
   Params table = root.object("media");
   for (const std::string& name : table.keys()) {
@@ -36,7 +40,9 @@ void readObjectMedia(const Params& object, const Scene& scene, SceneObject& out)
   out.exterior = readMediumName(object, "exterior", scene);
 }
 
-MediumId readCameraMedium(const Params& camera, const Scene& scene) { return readMediumName(camera, "medium", scene); }
+MediumId readCameraMedium(const Params& camera, const Scene& scene) {
+  return readMediumName(camera, "medium", scene);
+}
 
 const Material* nullMaterial(Scene& scene) {
   for (const auto& m : scene.materials)

@@ -6,7 +6,8 @@ namespace lancer {
 
 void Medium::declareEffects(EffectsBuilder& b, const std::string& where) const {
   b.request("media",
-            "{}: null-collision tracking against the majorant, ratio tracking on shadow rays, MIS with phase sampling",
+            "{}: null-collision tracking against the majorant, ratio tracking on shadow rays, MIS with phase "
+            "sampling",
             "'" + name + "' " + where);
 }
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/sampling/warps.h"
 #include "core/params/params.h"
+#include "core/sampling/warps.h"
 
 namespace lancer {
 

@@ -34,7 +34,7 @@ namespace lancer {
 class Params;
 
 struct PhaseSample {
-  Vec3f wi;       // unit
+  Vec3f wi;         // unit
   float value = 0;  // p(wo, wi)
   float pdf = 0;    // density of wi in solid angle (equal to value for exact samplers)
 };

@@ -9,7 +9,9 @@ namespace lancer {
 namespace {
 
 // The distance to the next tentative collision at rate mu: -ln(1 - u) / mu, u in [0, 1).
-inline float exponentialStep(float u, float mu) { return -std::log1p(-u) / mu; }
+inline float exponentialStep(float u, float mu) {
+  return -std::log1p(-u) / mu;
+}
 
 }  // namespace
 

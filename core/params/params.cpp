@@ -13,12 +13,16 @@ std::string describeJson(const Json& v) {
 }
 
 Params::Params(const Json& object, std::string file, std::string path)
-    : json_(&object), file_(std::move(file)), path_(std::move(path)),
+    : json_(&object),
+      file_(std::move(file)),
+      path_(std::move(path)),
       read_(std::make_shared<std::set<std::string>>()) {
   if (!object.is_object()) fail("", "expected an object, got " + describeJson(object));
 }
 
-bool Params::has(const std::string& key) const { return json_->contains(key); }
+bool Params::has(const std::string& key) const {
+  return json_->contains(key);
+}
 
 std::string Params::pathOf(const std::string& key) const {
   if (key.empty()) return path_.empty() ? "(root)" : path_;
@@ -43,7 +47,9 @@ double Params::finiteNumber(const std::string& key, const Json& v, const char* e
   return d;
 }
 
-double Params::number(const std::string& key) const { return finiteNumber(key, value(key), "a number"); }
+double Params::number(const std::string& key) const {
+  return finiteNumber(key, value(key), "a number");
+}
 double Params::number(const std::string& key, double fallback) const {
   return has(key) ? number(key) : fallback;
 }
@@ -113,7 +119,8 @@ Color Params::color(const std::string& key) const {
     if (d < 0) fail(key, std::string("expected ") + expected + ", got " + describeJson(v));
     return Color(float(d));
   }
-  if (!v.is_array() || v.size() != 3) fail(key, std::string("expected ") + expected + ", got " + describeJson(v));
+  if (!v.is_array() || v.size() != 3)
+    fail(key, std::string("expected ") + expected + ", got " + describeJson(v));
   Color c;
   for (int i = 0; i < 3; ++i) {
     if (!v[i].is_number() || !std::isfinite(v[i].get<double>()) || v[i].get<double>() < 0)
@@ -141,7 +148,9 @@ Vec3d Params::vec3d(const std::string& key, const Vec3d& fallback) const {
   return has(key) ? vec3d(key) : fallback;
 }
 
-Vec3f Params::vec3(const std::string& key) const { return Vec3f(vec3d(key)); }
+Vec3f Params::vec3(const std::string& key) const {
+  return Vec3f(vec3d(key));
+}
 Vec3f Params::vec3(const std::string& key, const Vec3f& fallback) const {
   return has(key) ? vec3(key) : fallback;
 }
@@ -169,11 +178,14 @@ std::vector<Params> Params::objects(const std::string& key) const {
   const Json& v = value(key);
   if (!v.is_array()) fail(key, "expected a list, got " + describeJson(v));
   std::vector<Params> out;
-  for (size_t i = 0; i < v.size(); ++i) out.emplace_back(v[i], file_, pathOf(key) + "[" + std::to_string(i) + "]");
+  for (size_t i = 0; i < v.size(); ++i)
+    out.emplace_back(v[i], file_, pathOf(key) + "[" + std::to_string(i) + "]");
   return out;
 }
 
-const Json& Params::raw(const std::string& key) const { return value(key); }
+const Json& Params::raw(const std::string& key) const {
+  return value(key);
+}
 
 std::optional<std::string> Params::textureReference(const std::string& key) const {
   auto it = json_->find(key);

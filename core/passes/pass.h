@@ -30,10 +30,14 @@ struct Scene;
 // because of it, render() discards the result and throws Cancelled.
 class PassContext {
  public:
-  PassContext(const std::atomic<bool>& cancel, std::atomic<int64_t>& done, std::atomic<int64_t>& total, int threads)
+  PassContext(const std::atomic<bool>& cancel, std::atomic<int64_t>& done, std::atomic<int64_t>& total,
+              int threads)
       : cancel_(cancel), done_(done), total_(total), threads_(threads) {}
   bool cancelled() const { return cancel_.load(std::memory_order_relaxed); }
-  void setTotal(int64_t units) { total_ = units; done_ = 0; }
+  void setTotal(int64_t units) {
+    total_ = units;
+    done_ = 0;
+  }
   void advance(int64_t units = 1) { done_.fetch_add(units, std::memory_order_relaxed); }
   // Worker threads of this render (the pass runs inside its TBB arena: tbb::parallel_for
   // in a pass uses exactly these).

@@ -1,9 +1,10 @@
 #include "core/passes/pass_cache.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <unistd.h>
 #include <system_error>
 
 #include "core/scene/scene.h"
@@ -50,7 +51,9 @@ std::string contentKey(const Scene& scene, const Pass& pass) {
     std::error_code ec;
     auto size = fs::file_size(file, ec);
     auto time = fs::last_write_time(file, ec);
-    h.add(file.string()).add(std::to_string(ec ? 0 : size)).add(std::to_string(ec ? 0 : time.time_since_epoch().count()));
+    h.add(file.string())
+        .add(std::to_string(ec ? 0 : size))
+        .add(std::to_string(ec ? 0 : time.time_since_epoch().count()));
   }
   return h.hex();
 }

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "core/math/vec.h"
+#include "core/params/params.h"
 #include "core/plugin/plugin_loader.h"
 #include "core/plugin/registry.h"
-#include "core/params/params.h"
 
 namespace lancer {
 

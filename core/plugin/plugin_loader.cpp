@@ -15,7 +15,8 @@ namespace {
 
 // Any lower-case name: the core's categories and those plugins open.
 bool parseCategory(const std::string& text, TypeCategory& out) {
-  if (text.empty() || text.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") != std::string::npos) return false;
+  if (text.empty() || text.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") != std::string::npos)
+    return false;
   out = TypeCategory{text};
   return true;
 }

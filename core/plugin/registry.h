@@ -50,7 +50,9 @@ inline const TypeCategory TypeCategory::Shape{"shape"}, TypeCategory::Material{"
     TypeCategory::Texture{"texture"}, TypeCategory::Light{"light"}, TypeCategory::Integrator{"integrator"},
     TypeCategory::Camera{"camera"}, TypeCategory::Accelerator{"accelerator"}, TypeCategory::Pass{"pass"},
     TypeCategory::Medium{"medium"};
-inline const char* categoryName(const TypeCategory& c) { return c.name.c_str(); }
+inline const char* categoryName(const TypeCategory& c) {
+  return c.name.c_str();
+}
 
 template <typename T>
 using Factory = std::function<std::unique_ptr<T>(const Params&, BuildContext&)>;
@@ -113,7 +115,7 @@ struct TypeRegistrar {
 #define LANCER_REGISTER_TYPE(Base, name, factory)                                     \
   static ::lancer::TypeRegistrar<::lancer::Base> LANCER_CONCAT(lancerRegistrar_, __LINE__)( \
       ::lancer::TypeCategory::Base, name, factory)
-#define LANCER_REGISTER_IN(Base, category, name, factory)                    \
+#define LANCER_REGISTER_IN(Base, category, name, factory)                         \
   static ::lancer::TypeRegistrar<Base> LANCER_CONCAT(lancerRegistrar_, __LINE__)( \
       ::lancer::TypeCategory{category}, name, factory)
 

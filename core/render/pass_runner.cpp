@@ -26,7 +26,8 @@ std::vector<PassRecord> runPasses(const Scene& scene, RenderControl& control, in
       PassContext context(control.cancel, control.passDone, control.passTotal, threads);
       result = pass.run(scene, context);
       if (control.cancel.load()) throw Cancelled();
-      if (!result) throw Error(scene.name + ": pass '" + pass.name + "' (" + pass.type + ") produced no result");
+      if (!result)
+        throw Error(scene.name + ": pass '" + pass.name + "' (" + pass.type + ") produced no result");
       if (record.cacheable) writeCachedResult(pass, record.key, *result);
     }
     scene.passResults.put(pass.name, std::move(result));

@@ -1,4 +1,3 @@
-#include "core/effects/core_effects.h"
 #include "core/render/renderer.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -10,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "core/effects/core_effects.h"
 #include "core/error.h"
 #include "core/render/pass_runner.h"
 

@@ -39,8 +39,8 @@ struct RenderResult {
   int spp = 0;
   int threads = 0;
   RayCounters rays;
-  double seconds = 0;         // the tiles
-  double passSeconds = 0;     // every pass, and the integrator's prepare
+  double seconds = 0;      // the tiles
+  double passSeconds = 0;  // every pass, and the integrator's prepare
   std::vector<PassRecord> passes;
 };
 

@@ -37,12 +37,14 @@ nlohmann::ordered_json sceneReport(const Scene& scene) {
   r["objects"] = scene.objects.size();
   r["lights"] = scene.lights.size();
   auto& effects = r["effects"] = nlohmann::ordered_json::array();
-  for (const Effect& e : scene.effects.list()) effects.push_back({{"name", e.name}, {"runs", e.runs}, {"why", e.why}});
+  for (const Effect& e : scene.effects.list())
+    effects.push_back({{"name", e.name}, {"runs", e.runs}, {"why", e.why}});
   auto& plugins = r["plugins"] = nlohmann::ordered_json::array();
   for (const auto& [name, types] : scene.plugins) plugins.push_back({{"name", name}, {"types", types}});
   // The passes the render will run (loading runs none; the render report adds times).
   auto& passes = r["passes"] = nlohmann::ordered_json::array();
-  for (const auto& p : scene.passes) passes.push_back({{"name", p->name}, {"type", p->type}, {"cacheable", p->cacheable()}});
+  for (const auto& p : scene.passes)
+    passes.push_back({{"name", p->name}, {"type", p->type}, {"cacheable", p->cacheable()}});
   r["notes"] = scene.notes;
   auto& phases = r["phases_seconds"] = nlohmann::ordered_json::object();
   for (const std::string& p : scene.phaseOrder) phases[p] = scene.phaseSeconds.at(p);
@@ -68,9 +70,13 @@ nlohmann::ordered_json renderReport(const Scene& scene, const RenderResult& resu
   }
   const RayCounters& c = result.rays;
   uint64_t total = c.camera + c.shadow + c.reflection + c.refraction + c.transparency + c.medium;
-  r["rays"] = {{"camera", c.camera},         {"shadow", c.shadow},
-               {"reflection", c.reflection}, {"refraction", c.refraction},
-               {"transparency", c.transparency}, {"medium_scattering", c.medium}, {"total", total},
+  r["rays"] = {{"camera", c.camera},
+               {"shadow", c.shadow},
+               {"reflection", c.reflection},
+               {"refraction", c.refraction},
+               {"transparency", c.transparency},
+               {"medium_scattering", c.medium},
+               {"total", total},
                {"invalid_rejected", c.invalid}};
   r["rays_per_second"] = result.seconds > 0 ? double(total) / result.seconds : 0.0;
   r["nonfinite_samples"] = c.nonFinite;

@@ -38,8 +38,8 @@
 #include <memory>
 
 #include "core/error.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "core/scene/scene.h"
 #include "plugins/accel/common.h"
 

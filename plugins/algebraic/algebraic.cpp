@@ -38,11 +38,11 @@
 #include <string>
 #include <tuple>
 
-#include "core/plugin/registry.h"
 #include "core/geometry/shape.h"
-#include "core/plugin/build_context.h"
-#include "plugins/algebraic/ray_polynomial.h"
 #include "core/geometry/surface_shape.h"
+#include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
+#include "plugins/algebraic/ray_polynomial.h"
 
 namespace lancer {
 

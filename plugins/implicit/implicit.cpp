@@ -51,10 +51,10 @@
 #include <limits>
 #include <string>
 
-#include "core/plugin/registry.h"
 #include "core/geometry/shape.h"
-#include "core/plugin/build_context.h"
 #include "core/geometry/surface_shape.h"
+#include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/implicit/expression.h"
 
 namespace lancer {

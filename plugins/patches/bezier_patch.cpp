@@ -54,8 +54,8 @@
 #include "core/geometry/shape.h"
 #include "core/geometry/surface_derivatives.h"
 #include "core/math/float_error.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/patches/bezier.h"
 #include "plugins/patches/patch_file.h"
 

@@ -29,10 +29,10 @@
 #include <algorithm>
 
 #include "core/error.h"
-#include "core/math/float_error.h"
-#include "core/plugin/registry.h"
 #include "core/geometry/shape.h"
+#include "core/math/float_error.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/quadrics/polygon_inclusion.h"
 
 namespace lancer {

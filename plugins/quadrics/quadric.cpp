@@ -43,8 +43,8 @@
 #include "core/geometry/solid.h"
 #include "core/geometry/surface_derivatives.h"
 #include "core/math/float_error.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/quadrics/quadric_math.h"
 
 namespace lancer {

@@ -37,8 +37,8 @@
 
 #include "core/error.h"
 #include "core/geometry/triangle_mesh.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/subdiv/subdiv_mesh.h"
 
 namespace lancer {

@@ -10,8 +10,8 @@
 // color1 covers the square containing the origin (u = v = 0, or the point 0,0,0).
 #include <cmath>
 
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "core/textures/texture.h"
 
 namespace lancer {

@@ -15,8 +15,8 @@
 //   gain        amplitude ratio of successive octaves, > 0 (default 0.5)
 //   color1      colour at t = 0 (default 0)
 //   color2      colour at t = 1 (default 1)
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/textures/solid.h"
 
 namespace lancer::textures {

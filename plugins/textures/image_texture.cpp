@@ -37,8 +37,8 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "core/textures/texture.h"
 #include "plugins/textures/color_spaces.h"
 #include "plugins/textures/projection.h"

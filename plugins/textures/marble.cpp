@@ -22,8 +22,8 @@
 //   octaves, lacunarity, gain   of the turbulence (default 6, 2, 0.5)
 #include <cmath>
 
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/textures/noise.h"
 #include "plugins/textures/solid.h"
 

@@ -9,8 +9,8 @@
 // colour = (1 - t) color1 + t color2; the scalar (transparency, bump) is t, in [0, 1].
 //   color1  colour at t = 0 (default 0)
 //   color2  colour at t = 1 (default 1)
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/textures/noise.h"
 #include "plugins/textures/solid.h"
 

@@ -21,8 +21,8 @@
 //   color1  colour at t = 0 (default 0); color2  colour at t = 1 (default 1)
 #include <cmath>
 
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/textures/noise.h"
 #include "plugins/textures/solid.h"
 

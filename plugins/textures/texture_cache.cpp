@@ -1,7 +1,5 @@
 #include "plugins/textures/texture_cache.h"
 
-#include "core/passes/pass_cache.h"
-
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
@@ -13,6 +11,8 @@
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
+
+#include "core/passes/pass_cache.h"
 
 namespace lancer::textures {
 

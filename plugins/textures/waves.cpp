@@ -14,8 +14,8 @@
 //   fu, fv     periods per unit of u and of v, > 0 (default 4, 4)
 #include <cmath>
 
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "core/textures/texture.h"
 
 namespace lancer {

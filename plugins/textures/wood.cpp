@@ -20,8 +20,8 @@
 //   octaves, lacunarity, gain   of the turbulence (default 4, 2, 0.5)
 #include <cmath>
 
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "plugins/textures/noise.h"
 #include "plugins/textures/solid.h"
 

@@ -11,10 +11,10 @@
 #include <sstream>
 
 #include "core/geometry/solid.h"
+#include "core/geometry/surface_shape.h"
 #include "core/math/float_error.h"
 #include "core/math/optics.h"
 #include "plugins/algebraic/ray_polynomial.h"
-#include "core/geometry/surface_shape.h"
 #include "test_helpers.h"
 
 using namespace lancer;

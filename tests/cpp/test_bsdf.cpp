@@ -100,27 +100,9 @@ ChiSquare chiSquare(const Material& m, const ShadingContext& sc, int samples,
   if (deltaExpected < 0) deltaExpected = r.deltaFraction;  // no independent prediction: neutral
   expected[deltaBin] = deltaExpected * samples;
   expected[failedBin] = std::max(0.0, 1 - r.pdfIntegral - deltaExpected) * samples;
-  // Pool the bins with fewer than 5 expected samples (the chi-square condition).
-  double stat = 0, pooledO = 0, pooledE = 0;
-  int categories = 0;
-  for (size_t b = 0; b < observed.size(); ++b) {
-    if (expected[b] < 5) {
-      pooledO += observed[b];
-      pooledE += expected[b];
-      continue;
-    }
-    stat += (observed[b] - expected[b]) * (observed[b] - expected[b]) / expected[b];
-    ++categories;
-  }
-  if (pooledE >= 5) {
-    stat += (pooledO - pooledE) * (pooledO - pooledE) / pooledE;
-    ++categories;
-  } else if (pooledO > 20) {
-    stat += 1e9;  // samples where the pdf says there should be (almost) none
-  }
-  r.dof = std::max(1, categories - 1);
-  double k = r.dof;
-  r.z = (std::cbrt(stat / k) - (1 - 2 / (9 * k))) / std::sqrt(2 / (9 * k));
+  test::ChiSquare chi = test::chiSquare(observed, expected);  // bins under 5 expected pooled
+  r.dof = chi.dof;
+  r.z = chi.z;
   return r;
 }
 

@@ -1,10 +1,13 @@
 // Small helpers shared by the C++ tests: objects built from small JSON dicts.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <memory>
+#include <vector>
 
 #include "core/geometry/solid.h"
-#include "core/plugin/build_context.h"
 #include "core/loader/scene_loader.h"
+#include "core/plugin/build_context.h"
 
 namespace lancer::test {
 
@@ -56,6 +59,39 @@ inline AttachedShape attach(const std::string& object, bool robust = false) {
   b.shape->attach(*b.embree, ~0u);
   b.embree->commit();
   return b;
+}
+
+// Pearson's chi-square of `observed` against `expected` counts, cells with fewer than 5
+// expected samples pooled into one (the test's condition); samples in the pool where
+// almost none are expected make it fail outright. Returns the Wilson-Hilferty z-score
+// (about N(0, 1) for a correct sampler) and the degrees of freedom.
+struct ChiSquare {
+  double z = 0;
+  int dof = 0;
+};
+inline ChiSquare chiSquare(const std::vector<double>& observed, const std::vector<double>& expected) {
+  double stat = 0, pooledO = 0, pooledE = 0;
+  int categories = 0;
+  for (size_t b = 0; b < observed.size(); ++b) {
+    if (expected[b] < 5) {
+      pooledO += observed[b];
+      pooledE += expected[b];
+      continue;
+    }
+    stat += (observed[b] - expected[b]) * (observed[b] - expected[b]) / expected[b];
+    ++categories;
+  }
+  if (pooledE >= 5) {
+    stat += (pooledO - pooledE) * (pooledO - pooledE) / pooledE;
+    ++categories;
+  } else if (pooledO > 20) {
+    stat += 1e9;  // samples where the pdf says there should be (almost) none
+  }
+  ChiSquare r;
+  r.dof = std::max(1, categories - 1);
+  double k = r.dof;
+  r.z = (std::cbrt(stat / k) - (1 - 2 / (9 * k))) / std::sqrt(2 / (9 * k));
+  return r;
 }
 
 inline std::unique_ptr<RenderScene> scene(const char* text) {

@@ -14,7 +14,6 @@
 //     has a control (the same estimator against the answer of a 10% denser medium) that
 //     fails.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <functional>
 #include <vector>
@@ -32,32 +31,14 @@ namespace {
 // --- chi-square of the phase function -------------------------------------------------
 constexpr int kMuBins = 40, kPhiBins = 8;
 
-// Wilson-Hilferty z-score of a chi-square statistic over `observed` against `expected`,
-// cells with fewer than 5 expected samples pooled.
+// Wilson-Hilferty z-score of a chi-square statistic over `observed` against `expected`.
 double chiSquareZ(const std::vector<double>& observed, const std::vector<double>& expected) {
-  double stat = 0, pooledO = 0, pooledE = 0;
-  int categories = 0;
-  for (size_t b = 0; b < observed.size(); ++b) {
-    if (expected[b] < 5) {
-      pooledO += observed[b];
-      pooledE += expected[b];
-      continue;
-    }
-    stat += (observed[b] - expected[b]) * (observed[b] - expected[b]) / expected[b];
-    ++categories;
-  }
-  if (pooledE >= 5) {
-    stat += (pooledO - pooledE) * (pooledO - pooledE) / pooledE;
-    ++categories;
-  } else if (pooledO > 20) {
-    stat += 1e9;
-  }
-  double k = std::max(1, categories - 1);
-  return (std::cbrt(stat / k) - (1 - 2 / (9 * k))) / std::sqrt(2 / (9 * k));
+  return test::chiSquare(observed, expected).z;
 }
 
 // Samples of `sampler`, binned about d = -wo, against the density `density(mu)`.
-double phaseChiSquare(const PhaseFunction& sampler, const std::function<double(double)>& density, int samples) {
+double phaseChiSquare(const PhaseFunction& sampler, const std::function<double(double)>& density,
+                      int samples) {
   const Vec3f wo = normalize(Vec3f(0.3f, -0.5f, 0.8f));
   Frame frame(-wo);
   std::vector<double> observed(kMuBins * kPhiBins, 0.0), expected(observed.size(), 0.0);
@@ -92,7 +73,8 @@ double phaseChiSquare(const PhaseFunction& sampler, const std::function<double(d
 class RampMedium final : public Medium {
  public:
   RampMedium(Color k, Color albedo, float density = 1) : k_(k * density), albedo_(albedo) {}
-  void majorants(const Vec3f& origin, const Vec3f& direction, float tMax, MajorantVisitor& visitor) const override {
+  void majorants(const Vec3f& origin, const Vec3f& direction, float tMax,
+                 MajorantVisitor& visitor) const override {
     REQUIRE(origin.x == 0);
     REQUIRE(direction.x == 1);
     for (int i = 0; i < 4; ++i) {
@@ -164,13 +146,15 @@ const Color kRampK(0.4f, 0.9f, 1.5f);
 TEST_CASE("Phase.HenyeyGreensteinChiSquare") {
   for (float g : {-0.7f, 0.0f, 0.9f}) {
     HenyeyGreenstein hg(g);
-    double z = phaseChiSquare(hg, [&](double mu) { return double(hg.density(float(mu))); }, 400000);
+    double z = phaseChiSquare(
+        hg, [&](double mu) { return double(hg.density(float(mu))); }, 400000);
     INFO("g = " << g << ": z = " << z);
     CHECK(z < 4);
     // Control: samples drawn with another g do not follow this g's density.
     float gOther = g < 0.5f ? g + 0.1f : g - 0.1f;
     HenyeyGreenstein other(gOther);
-    double zControl = phaseChiSquare(other, [&](double mu) { return double(hg.density(float(mu))); }, 400000);
+    double zControl = phaseChiSquare(
+        other, [&](double mu) { return double(hg.density(float(mu))); }, 400000);
     INFO("control, sampled with g = " << gOther << ": z = " << zControl);
     CHECK(zControl > 4);
   }
@@ -182,7 +166,8 @@ TEST_CASE("Phase.HenyeyGreensteinValues") {
     // The density integrates to 1 over the sphere (Simpson in mu, 2000 intervals).
     const int n = 2000;
     double sum = 0;
-    for (int a = 0; a <= n; ++a) sum += ((a == 0 || a == n) ? 1 : (a % 2 ? 4 : 2)) * hg.density(-1 + 2.0f * a / n);
+    for (int a = 0; a <= n; ++a)
+      sum += ((a == 0 || a == n) ? 1 : (a % 2 ? 4 : 2)) * hg.density(-1 + 2.0f * a / n);
     CHECK(std::abs(sum * (2.0 / n) / 3 * 2 * M_PI - 1) < 1e-3);
     // pdf = value = eval, and the mean cosine of the samples is g.
     const Vec3f wo = normalize(Vec3f(-0.2f, 0.9f, 0.1f));
@@ -212,7 +197,8 @@ TEST_CASE("Tracking.RatioTrackingTransmittance") {
     Color exact = medium.exactTransmittance(t);
     for (bool control : {true, false}) {
       medium.control_ = control;  // residual ratio tracking, or plain ratio tracking
-      Estimate e = monteCarlo(40000, [&](SampleStream& s) { return transmittance(medium, kOrigin, kAlongX, t, s); });
+      Estimate e =
+          monteCarlo(40000, [&](SampleStream& s) { return transmittance(medium, kOrigin, kAlongX, t, s); });
       RampMedium denser(kRampK, Color(0.5f), 1.1f);
       INFO("t = " << t << (control ? " residual" : " plain") << ": " << e.mean.x << " " << e.mean.y << " "
                   << e.mean.z << " +- " << e.standardError.y << ", exact " << exact.x << " " << exact.y << " "
@@ -223,7 +209,8 @@ TEST_CASE("Tracking.RatioTrackingTransmittance") {
   }
   // Beyond the medium's extent nothing more is taken away.
   medium.control_ = true;
-  Estimate far = monteCarlo(20000, [&](SampleStream& s) { return transmittance(medium, kOrigin, kAlongX, 1e30f, s); });
+  Estimate far =
+      monteCarlo(20000, [&](SampleStream& s) { return transmittance(medium, kOrigin, kAlongX, 1e30f, s); });
   CHECK(zScore(far, medium.exactTransmittance(2)) < 4);
 }
 
@@ -271,8 +258,8 @@ TEST_CASE("Tracking.DeltaTrackingEscapeAndCollisions") {
 }
 
 TEST_CASE("Tracking.HomogeneousIsExact") {
-  auto fog = test::build<Medium>(TypeCategory::Medium,
-                                 test::json(R"({"type":"homogeneous","sigma_a":[0.1,0.2,0.3],"sigma_s":0.5})"));
+  auto fog = test::build<Medium>(
+      TypeCategory::Medium, test::json(R"({"type":"homogeneous","sigma_a":[0.1,0.2,0.3],"sigma_s":0.5})"));
   SampleStream s(1, 2, 3);
   Color t = transmittance(*fog, kOrigin, kAlongX, 2.0f, s);
   CHECK(s.dimension() == 0);  // no collision drawn: the control is sigma_t
@@ -283,6 +270,8 @@ TEST_CASE("Tracking.HomogeneousIsExact") {
   CHECK(isBlack(infinite));
   CHECK(fog->scatters());
   CHECK_FALSE(fog->emits());
-  auto vacuumLike = test::build<Medium>(TypeCategory::Medium, test::json(R"({"type":"homogeneous","sigma_a":0})"));
-  CHECK(transmittance(*vacuumLike, kOrigin, kAlongX, std::numeric_limits<float>::infinity(), s) == Color(1.f));
+  auto vacuumLike =
+      test::build<Medium>(TypeCategory::Medium, test::json(R"({"type":"homogeneous","sigma_a":0})"));
+  CHECK(transmittance(*vacuumLike, kOrigin, kAlongX, std::numeric_limits<float>::infinity(), s) ==
+        Color(1.f));
 }

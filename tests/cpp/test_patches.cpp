@@ -48,7 +48,8 @@ Json patchJson(const bezier::Patch& p) {
   return list;
 }
 
-std::unique_ptr<RenderScene> patchScene(const std::vector<bezier::Patch>& patches, Json extra = Json::object()) {
+std::unique_ptr<RenderScene> patchScene(const std::vector<bezier::Patch>& patches,
+                                        Json extra = Json::object()) {
   Json object = {{"type", "bezier_patch"}, {"patches", Json::array()}};
   for (const auto& p : patches) object["patches"].push_back(patchJson(p));
   for (auto& [k, v] : extra.items()) object[k] = v;

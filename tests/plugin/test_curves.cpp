@@ -34,8 +34,8 @@
 #include "core/geometry/curves.h"
 #include "core/geometry/shape.h"
 #include "core/math/float_error.h"
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 
 LANCER_PLUGIN()
 

@@ -36,7 +36,9 @@ using namespace lancer;
 struct BusyResult final : PassResult {
   Color value;
   uint64_t chain = 0;
-  void write(std::ostream& out) const override { out << value.x << ' ' << value.y << ' ' << value.z << ' ' << chain; }
+  void write(std::ostream& out) const override {
+    out << value.x << ' ' << value.y << ' ' << value.z << ' ' << chain;
+  }
 };
 
 class BusyPass final : public Pass {
@@ -115,6 +117,7 @@ class PassColourIntegrator final : public Integrator {
 LANCER_REGISTER_TYPE(Pass, "test_busy", [](const Params& p, BuildContext&) -> std::unique_ptr<Pass> {
   return std::make_unique<BusyPass>(p);
 });
-LANCER_REGISTER_TYPE(Integrator, "test_pass_colour", [](const Params& p, BuildContext&) -> std::unique_ptr<Integrator> {
-  return std::make_unique<PassColourIntegrator>(p);
-});
+LANCER_REGISTER_TYPE(Integrator, "test_pass_colour",
+                     [](const Params& p, BuildContext&) -> std::unique_ptr<Integrator> {
+                       return std::make_unique<PassColourIntegrator>(p);
+                     });

@@ -1,8 +1,8 @@
 // The minimal test plugin: one texture type, "test_gradient" (colour = (u, v, 0)),
 // built outside plugins/ to prove that a new plugin needs no core edit. Built a second
 // time with LANCER_TEST_WRONG_ABI to prove that the loader refuses a mismatched ABI.
-#include "core/plugin/registry.h"
 #include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
 #include "core/textures/texture.h"
 
 #ifdef LANCER_TEST_WRONG_ABI

@@ -96,3 +96,19 @@ def point_irradiance(light_pos, intensity, p, n=(0.0, 1.0, 0.0)):
 
 def rel_err(actual, expected):
     return abs(float(actual) - float(expected)) / abs(float(expected))
+
+
+def drain_pty(master):
+    """What is left to read on a pty's master side once the child has exited."""
+    import os
+    import select
+    out = b""
+    while select.select([master], [], [], 0.1)[0]:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # the child side is closed
+            break
+        if not chunk:
+            break
+        out += chunk
+    return out

@@ -17,6 +17,8 @@ import pytest
 
 import lancer
 
+from render_helpers import drain_pty
+
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 WHITTED = REPO_ROOT / "scenes" / "whitted.json"
 SMALL = ["--set", "film.width=48", "--set", "film.height=36", "--spp", "1"]
@@ -219,14 +221,7 @@ def test_sigint_stops_render_without_output(lancer_cli, out_dir):
         sent = time.monotonic()
         proc.wait(timeout=5)
         elapsed = time.monotonic() - sent
-        while select.select([master], [], [], 0.1)[0]:
-            try:
-                chunk = os.read(master, 4096)
-            except OSError:
-                break
-            if not chunk:
-                break
-            seen += chunk
+        seen += drain_pty(master)
     finally:
         if proc.poll() is None:
             proc.kill()

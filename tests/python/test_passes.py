@@ -16,6 +16,8 @@ import pytest
 
 import lancer
 
+from render_helpers import drain_pty
+
 
 def scene(units=40, unit_ms=2.0, value=(0.2, 0.4, 0.6), radius=1.0, camera_x=0.0, cacheable=True,
           integrator=None, medium=False):
@@ -125,17 +127,7 @@ def test_pass_shows_progress_and_sigint_stops_it_within_a_second_leaving_no_outp
     finally:
         if proc.poll() is None:
             proc.kill()
-        while True:
-            ready, _, _ = select.select([master], [], [], 0.1)
-            if not ready:
-                break
-            try:
-                chunk = os.read(master, 4096)
-            except OSError:
-                break
-            if not chunk:
-                break
-            seen += chunk
+        seen += drain_pty(master)
         os.close(master)
     assert code == 130
     assert stopped < 1.0, f"SIGINT took {stopped:.2f} s to stop the pass"
