@@ -76,7 +76,6 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   integrator.declareEffects(b, scene);
 
   for (const Material* m : usedInOrder) m->declareEffects(b);
-  scene.forEachSurface([&](const SceneObject& o) { o.shape->declareEffects(b, quoted(o.name)); });
   for (const std::string& name : gouraud)
     b.request("gouraud_vertex_lighting", "per-vertex lighting for", name);
   if (!gouraud.empty() && !gouraudFallback.empty())
@@ -92,6 +91,7 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   declareMedium(scene.cameraMedium, "around the camera");
   std::vector<std::string> nullBoundaries;
   scene.forEachSurface([&](const SceneObject& o) {
+    o.shape->declareEffects(b, quoted(o.name));
     declareMedium(o.interior, "inside " + o.name);
     declareMedium(o.exterior, "outside " + o.name);
     if (o.material->nullSurface) nullBoundaries.push_back(quoted(o.name));
@@ -112,13 +112,9 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   // Shadow rays, per light: the light's shadows key, the objects that cast shadows, and
   // whether the integrator lights from it at all.
   bool direct = b.runs("direct_lighting");
-  std::string noDirect =
-      settings.maxDepth < 2 || !integrator.usesLighting()
-          ? (integrator.usesLighting() ? "max_depth " + std::to_string(settings.maxDepth) +
-                                             " leaves no segment after the camera ray"
-                                       : "the '" + settings.type + "' integrator traces camera rays only") +
-                " (no direct lighting)"
-          : "the '" + settings.type + "' integrator does no direct lighting";
+  std::string noSecondary = integrator.noSecondaryRaysReason();
+  std::string noDirect = noSecondary.empty() ? "the '" + settings.type + "' integrator does no direct lighting"
+                                             : noSecondary + " (no direct lighting)";
   scene.shadowRays.assign(scene.lights.size(), 0);
   bool anyShadow = false;
   for (size_t i = 0; i < scene.lights.size(); ++i) {

@@ -6,15 +6,21 @@
 
 namespace lancer::effects {
 
-inline const EffectId kReflection = effectId("reflection");
-inline const EffectId kRefraction = effectId("refraction");
-inline const EffectId kTransparency = effectId("transparency");
-inline const EffectId kTransparentShadows = effectId("transparent_shadows");
-inline const EffectId kAmbient = effectId("ambient");
-inline const EffectId kEmission = effectId("emission");
-inline const EffectId kBump = effectId("bump_mapping");
-inline const EffectId kAlphaCutouts = effectId("alpha_cutouts");
-inline const EffectId kRayDifferentials = effectId("ray_differentials");
-inline const EffectId kMedia = effectId("media");
+// Fixed ids: effects.cpp interns these names first, in this order (kCoreNames), so that
+// scene.effects.runs(kReflection) is a bit test at a constant position, as cheap as a
+// bool field (the hot loops test them per ray).
+constexpr EffectId kReflection{0};
+constexpr EffectId kRefraction{1};
+constexpr EffectId kTransparency{2};
+constexpr EffectId kTransparentShadows{3};
+constexpr EffectId kAmbient{4};
+constexpr EffectId kEmission{5};
+constexpr EffectId kBump{6};
+constexpr EffectId kAlphaCutouts{7};
+constexpr EffectId kRayDifferentials{8};
+constexpr EffectId kMedia{9};
+inline constexpr const char* kCoreNames[] = {"reflection",   "refraction", "transparency",  "transparent_shadows",
+                                             "ambient",      "emission",   "bump_mapping",  "alpha_cutouts",
+                                             "ray_differentials", "media"};
 
 }  // namespace lancer::effects

@@ -2,15 +2,32 @@
 
 #include <mutex>
 
+#include "core/effects/core_effects.h"
+
 namespace lancer {
 
 EffectId effectId(std::string_view name) {
   static std::mutex mutex;
-  static std::map<std::string, uint32_t, std::less<>> ids;
+  static std::map<std::string, uint32_t, std::less<>> ids = [] {
+    std::map<std::string, uint32_t, std::less<>> core;  // the fixed ids of core_effects.h
+    for (const char* name : effects::kCoreNames) core.emplace(name, uint32_t(core.size()));
+    return core;
+  }();
   std::lock_guard<std::mutex> lock(mutex);
   auto it = ids.find(name);
   if (it == ids.end()) it = ids.emplace(std::string(name), uint32_t(ids.size())).first;
   return EffectId{it->second};
+}
+
+void Effects::setFlag(EffectId id, bool runs) {
+  if (id.index < 64) {
+    uint64_t bit = uint64_t(1) << id.index;
+    low_ = runs ? low_ | bit : low_ & ~bit;
+    return;
+  }
+  size_t i = id.index - 64;
+  if (high_.size() <= i) high_.resize(i + 1, false);
+  high_[i] = runs;
 }
 
 const Effect* Effects::find(std::string_view name) const {
@@ -20,9 +37,7 @@ const Effect* Effects::find(std::string_view name) const {
 }
 
 void Effects::set(std::string_view name, bool runs) {
-  EffectId id = effectId(name);
-  if (flags_.size() <= id.index) flags_.resize(id.index + 1, false);
-  flags_[id.index] = runs;
+  setFlag(effectId(name), runs);
   for (Effect& e : list_)
     if (e.name == name) e.runs = runs;
 }
@@ -137,9 +152,7 @@ Effects EffectsBuilder::finish(const std::string& handlerLabel) const {
       effect.why = reasonText(e) + "; not simulated: " + handlerLabel + " does not handle '" + e.name + "'";
     else
       effect.why = reasonText(e);
-    EffectId id = effectId(e.name);
-    if (result.flags_.size() <= id.index) result.flags_.resize(id.index + 1, false);
-    result.flags_[id.index] = effect.runs;
+    result.setFlag(effectId(e.name), effect.runs);
     result.list_.push_back(std::move(effect));
   }
   return result;

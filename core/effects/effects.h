@@ -41,7 +41,9 @@ struct Effect {
 // The analysis's result: read by integrators and the report.
 class Effects {
  public:
-  bool runs(EffectId id) const { return id.index < flags_.size() && flags_[id.index]; }
+  bool runs(EffectId id) const {
+    return id.index < 64 ? (low_ >> id.index) & 1 : id.index - 64 < high_.size() && high_[id.index - 64];
+  }
   bool runs(std::string_view name) const { return runs(effectId(name)); }
   // Every declared effect, in declaration order.
   const std::vector<Effect>& list() const { return list_; }
@@ -51,7 +53,9 @@ class Effects {
 
  private:
   friend class EffectsBuilder;
-  std::vector<bool> flags_;  // by EffectId::index
+  void setFlag(EffectId id, bool runs);
+  uint64_t low_ = 0;         // ids below 64 (the core's among them): one bit each
+  std::vector<bool> high_;   // ids from 64 on, by index - 64
   std::vector<Effect> list_;
 };
 

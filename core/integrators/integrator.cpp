@@ -11,13 +11,18 @@ void Integrator::readCommon(const Params& params) {
   settings.minContribution = float(params.nonNegative("min_contribution", 0.001));
 }
 
+std::string Integrator::noSecondaryRaysReason() const {
+  if (!usesLighting()) return "the '" + settings.type + "' integrator traces camera rays only";
+  if (settings.maxDepth < 2)
+    return "max_depth " + std::to_string(settings.maxDepth) + " leaves no segment after the camera ray";
+  return "";
+}
+
 bool Integrator::declareSecondaryRays(EffectsBuilder& b, std::initializer_list<const char*> effects) const {
-  if (usesLighting() && settings.maxDepth >= 2) return true;
-  std::string why = usesLighting() ? "max_depth " + std::to_string(settings.maxDepth) +
-                                         " leaves no segment after the camera ray"
-                                   : "the '" + settings.type + "' integrator traces camera rays only";
-  for (const char* effect : effects) b.block(effect, why);
-  return false;
+  std::string why = noSecondaryRaysReason();
+  for (const char* effect : effects)
+    if (!why.empty()) b.block(effect, why);
+  return why.empty();
 }
 
 }  // namespace lancer

@@ -59,6 +59,8 @@ class Integrator {
   // included) and min_contribution. Factories call it first.
   void readCommon(const Params& params);
   IntegratorSettings settings;
+  // Why no segment follows the camera ray (no lighting, or max_depth < 2), or "".
+  std::string noSecondaryRaysReason() const;
 
  protected:
   // Whether a segment follows the camera ray (lighting and max_depth >= 2); when not,

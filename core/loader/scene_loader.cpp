@@ -259,9 +259,7 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
     object.hasTransform = true;
   };
   auto attach = [&](SceneObject object) {
-    uint32_t mask = kSecondaryRayMask | (object.visibleToCamera ? kCameraRayMask : 0u) |
-                    (object.castsShadows ? kShadowRayMask : 0u);
-    object.geomId = object.shape->attach(*scene.embree, mask);
+    object.geomId = object.shape->attach(*scene.embree, object.rayMask());
     if (object.geomId != scene.objects.size())
       throw Error("internal: Embree geometry ids are not sequential");
     scene.objects.push_back(std::move(object));

@@ -220,9 +220,7 @@ void addToPrototype(ObjectGroup& group, SceneObject object, const Params& params
     object.shading = ShadingMode::Phong;
   }
   Prototype& prototype = *group.prototype;
-  uint32_t mask = kSecondaryRayMask | (object.visibleToCamera ? kCameraRayMask : 0u) |
-                  (object.castsShadows ? kShadowRayMask : 0u);
-  object.geomId = object.shape->attach(*prototype.embree, mask);
+  object.geomId = object.shape->attach(*prototype.embree, object.rayMask());
   if (object.geomId != prototype.objects.size())
     throw Error("internal: Embree geometry ids are not sequential");
   prototype.objects.push_back(std::move(object));

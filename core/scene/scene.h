@@ -32,6 +32,11 @@ struct SceneObject {
   ShadingMode shading = ShadingMode::Phong;
   bool visibleToCamera = true;
   bool castsShadows = true;
+  // The visibility mask its surfaces carry in Embree: every object is seen by secondary
+  // rays, camera and shadow rays as its keys say.
+  uint32_t rayMask() const {
+    return kSecondaryRayMask | (visibleToCamera ? kCameraRayMask : 0u) | (castsShadows ? kShadowRayMask : 0u);
+  }
   uint32_t geomId = 0;
   // The object's `transform`, inverted, as linear maps: world vectors and normals to
   // object space (solid textures, box projections). Identity without a transform.

@@ -2,6 +2,7 @@
 // analysis and determinism, from small dicts.
 #include <catch2/catch.hpp>
 
+#include "core/effects/core_effects.h"
 #include "core/error.h"
 #include "core/render/renderer.h"
 #include "test_helpers.h"
@@ -77,4 +78,26 @@ TEST_CASE("Render.DeterministicAcrossThreadCounts") {
   auto reseeded = loadSceneFile(LANCER_SOURCE_DIR "/scenes/whitted.json", small);
   ImageChannels other = render(*reseeded, {0, 2}, c3).film.resolve(3, scene->film.aovs);
   REQUIRE(other.pixels != one.pixels);
+}
+
+TEST_CASE("Effects.CoreIdsAreFixedAndMatchTheirNames") {
+  const EffectId ids[] = {effects::kReflection, effects::kRefraction, effects::kTransparency,
+                          effects::kTransparentShadows, effects::kAmbient, effects::kEmission,
+                          effects::kBump, effects::kAlphaCutouts, effects::kRayDifferentials,
+                          effects::kMedia};
+  size_t i = 0;
+  for (const char* name : effects::kCoreNames) {
+    INFO(name);
+    REQUIRE(effectId(name).index == ids[i].index);
+    ++i;
+  }
+  REQUIRE(i == std::size(ids));
+  // A name no one declared gets an id of its own, past the core's.
+  REQUIRE(effectId("test_a_plugin_effect").index >= i);
+  // The bit test and the name agree on a real analysis; the control effect does not run.
+  auto scene = test::scene(R"({"materials":{"g":{"type":"phong","kd":0,"kt":0.9}},"objects":[{"type":"sphere","material":"g"}]})");
+  REQUIRE(scene->effects.runs(effects::kRefraction));
+  REQUIRE(scene->effects.runs("refraction"));
+  REQUIRE_FALSE(scene->effects.runs(effects::kMedia));
+  REQUIRE_FALSE(scene->effects.runs(effects::kAlphaCutouts));
 }
