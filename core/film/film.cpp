@@ -24,22 +24,6 @@ Film::Film(int width, int height, bool trackVariance)
     : width_(width), height_(height), pixels_(size_t(width) * height),
       moments_(trackVariance ? size_t(width) * height : 0) {}
 
-void Film::add(int x, int y, const CameraSample& s) {
-  size_t index = size_t(y) * width_ + x;
-  Pixel& p = pixels_[index];
-  p.radiance += s.radiance;
-  p.albedo += s.albedo;
-  p.normal += s.normal;
-  p.alpha += s.alpha;
-  p.depth += s.depth;
-  if (moments_.empty()) return;
-  Moments& m = moments_[index];
-  ++m.count;
-  Color delta = s.radiance - m.mean;
-  m.mean += delta / float(m.count);
-  m.m2 += delta * (s.radiance - m.mean);
-}
-
 ImageChannels Film::resolve(int spp, const std::vector<std::string>& aovs) const {
   ImageChannels image;
   image.width = width_;

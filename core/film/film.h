@@ -21,7 +21,7 @@ class Film {
   // trackVariance: keep the running variance of each pixel (the "variance" AOV). Off, the
   // film is 44 bytes a pixel instead of 72, which matters for allocation and cache misses.
   Film(int width, int height, bool trackVariance);
-  void add(int x, int y, const CameraSample& sample);
+  void add(int x, int y, const CameraSample& sample);  // inline below: once per sample
   // The averaged image: R,G,B,A then the AOVs asked for (albedo.R/G/B, N.X/Y/Z, Z,
   // variance.R/G/B). "variance" is the estimated variance of the pixel's mean, per channel:
   // s^2 / n with s^2 the unbiased sample variance of its n radiance samples (0 when n < 2);
@@ -44,5 +44,21 @@ class Film {
   std::vector<Pixel> pixels_;
   std::vector<Moments> moments_;  // empty unless the film tracks variance
 };
+
+inline void Film::add(int x, int y, const CameraSample& s) {
+  size_t index = size_t(y) * width_ + x;
+  Pixel& p = pixels_[index];
+  p.radiance += s.radiance;
+  p.albedo += s.albedo;
+  p.normal += s.normal;
+  p.alpha += s.alpha;
+  p.depth += s.depth;
+  if (moments_.empty()) return;
+  Moments& m = moments_[index];
+  ++m.count;
+  Color delta = s.radiance - m.mean;
+  m.mean += delta / float(m.count);
+  m.m2 += delta * (s.radiance - m.mean);
+}
 
 }  // namespace lancer

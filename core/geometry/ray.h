@@ -43,8 +43,11 @@ struct RayHit {
 // A ray is valid for Embree when its numbers are finite and its interval non-empty;
 // Embree 3 has undefined behaviour otherwise, so invalid rays are counted and dropped.
 inline bool isValidRay(const Ray& r) {
-  return isFinite(r.origin) && isFinite(r.direction) && !isBlack(r.direction) && r.tMin >= 0 &&
-         !(r.tMax < r.tMin) && !std::isnan(r.tMax);
+  // Every ray passes here: one test for the six coordinates on the common path (a sum is
+  // finite only if each term is), the exact one only when the sum is not (or overflows).
+  const Vec3f &o = r.origin, &d = r.direction;
+  bool finite = std::isfinite(o.x + o.y + o.z + d.x + d.y + d.z) || (isFinite(o) && isFinite(d));
+  return finite && !isBlack(d) && r.tMin >= 0 && !(r.tMax < r.tMin) && !std::isnan(r.tMax);
 }
 
 }  // namespace lancer

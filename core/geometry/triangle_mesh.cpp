@@ -71,32 +71,6 @@ uint32_t TriangleMesh::attach(EmbreeScene& scene, uint32_t mask) {
   return scene.addTriangles(positions_, indices_, mask);
 }
 
-SurfaceHit TriangleMesh::surfaceHit(const Ray&, const RayHit& hit) const {
-  const uint32_t* tri = triangle(hit.primId);
-  float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
-  const Vec3f &p0 = positions_[tri[0]], &p1 = positions_[tri[1]], &p2 = positions_[tri[2]];
-  SurfaceHit s;
-  // The point from barycentrics lies on the triangle's plane up to the rounding of
-  // this sum, whatever the error of (b1, b2) themselves: bound it (pbrt, 3.9.4).
-  s.p = p0 * b0 + p1 * b1 + p2 * b2;
-  s.pError = (abs(p0 * b0) + abs(p1 * b1) + abs(p2 * b2)) * gamma(7);
-  s.ng = faceNormal(hit.primId);
-  Vec3f ns = normals_[tri[0]] * b0 + normals_[tri[1]] * b1 + normals_[tri[2]] * b2;
-  float len = length(ns);
-  s.ns = len > 0 ? faceForward(ns / len, s.ng) : s.ng;
-  if (!uvs_.empty()) {
-    s.uv = uvs_[tri[0]] * b0 + uvs_[tri[1]] * b1 + uvs_[tri[2]] * b2;
-  } else {
-    s.uv = {b1, b2};
-  }
-  s.objectP = objectPositions_.empty() ? s.p
-                                       : objectPositions_[tri[0]] * b0 + objectPositions_[tri[1]] * b1 +
-                                             objectPositions_[tri[2]] * b2;
-  s.primId = hit.primId;
-  s.barycentric = {b1, b2};
-  return s;
-}
-
 void TriangleMesh::addDerivatives(const RayHit& hit, SurfaceHit& s) const {
   const uint32_t* tri = triangle(hit.primId);
   float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;

@@ -22,26 +22,24 @@ class AovIntegrator final : public Integrator {
                      SampleStream&, RayCounters& counters) const override {
     CameraSample out;
     ++counters.camera;
-    Ray ray = cameraRay;
-    if (!isValidRay(ray)) {
+    if (!isValidRay(cameraRay)) {
       ++counters.invalid;
       return out;
     }
+    // intersectSurface, with the ray copied for cut-outs to move on only after the first
+    // intersection: a copy made at once would read the ray before the camera's stores to
+    // it have completed, a store-forwarding stall on every camera ray.
     RayHit rh;
-    if (!intersectSurface(scene, ray, rh)) {
+    bool hit = scene.accelerator->intersect(cameraRay, rh);
+    Ray ray = cameraRay;
+    if (hit && scene.effects.alphaCutouts) hit = continuePastCutouts(scene, ray, rh);
+    if (!hit) {
       out.radiance = scene.background;
       return out;
     }
     ShadedHit shaded = shadeHit(scene, ray, differential, rh);
-    const SceneObject& object = *shaded.object;
-    const SurfaceHit& hit = shaded.hit;
-    const ShadingContext& sc = shaded.sc;
-    out.alpha = 1;
-    out.albedo = object.material->diffuse(sc);
-    out.radiance = out.albedo;
-    out.normal = sc.n;
-    out.depth = scene.camera->depth(hit.p);
-    return out;
+    Color albedo = shaded.object->material->diffuse(shaded.sc);
+    return {albedo, 1.0f, albedo, shaded.sc.n, scene.camera->depth(shaded.hit.p)};
   }
 };
 

@@ -46,48 +46,40 @@ void computeFootprint(const SurfaceHit& hit, const RayDifferential& differential
   solve(q.dpdy, q.dudy, q.dvdy);
 }
 
-ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& differential,
-                   const RayHit& rh) {
-  const SceneObject& object = scene.objects[rh.geomId];
-  ShadedHit s{&object, object.shape->surfaceHit(ray, rh)};  // the hit built in place
+void shadeTextured(const Scene& scene, const RayDifferential& differential, const RayHit& rh,
+                   const Vec3f& outward, ShadedHit& s) {
+  const SceneObject& object = *s.object;
   const Material& m = *object.material;
+  const Effects& effects = scene.effects;
   SurfaceHit& hit = s.hit;
+  ShadingContext& sc = s.sc;
   // Footprints and bump read the tangents; only then do meshes compute them.
-  if (scene.effects.rayDifferentials) object.shape->addDerivatives(rh, hit);
+  if (effects.rayDifferentials) object.shape->addDerivatives(rh, hit);
 
-  Vec3f wo = -normalize(ray.direction);
-  bool frontFace = dot(hit.ng, wo) > 0;
-  Vec3f ng = frontFace ? hit.ng : -hit.ng;
-  bool flat = object.shading == ShadingMode::Flat;
-  Vec3f outward = flat ? hit.ng : hit.ns;
-
-  TextureQuery& q = s.sc.texture;
-  fillPointQuery(object, hit, outward, q);
-  if (scene.effects.rayDifferentials) {
+  TextureQuery& q = sc.texture;
+  if (effects.textures)
+    fillPointQuery(object, hit, outward, q);
+  else
+    q.n = outward;
+  if (effects.rayDifferentials) {
     computeFootprint(hit, differential, q);
     // Flat-shaded meshes have a constant normal per face; flat analytic shapes shade
     // with ng, whose derivatives dn/du, dn/dv are.
-    if (!flat || !object.shape->triangleMesh()) {
-      float sign = dot(outward, ng) < 0 ? -1.0f : 1.0f;
+    if (object.shading != ShadingMode::Flat || !object.shape->triangleMesh()) {
+      float sign = dot(outward, sc.ng) < 0 ? -1.0f : 1.0f;
       s.dndx = (hit.dndu * q.dudx + hit.dndv * q.dvdx) * sign;
       s.dndy = (hit.dndu * q.dudy + hit.dndv * q.dvdy) * sign;
     }
   }
 
   Vec3f ns = outward;
-  bool bumped = m.normalPerturbation.enabled() && scene.effects.bump;
+  bool bumped = effects.bump && m.normalPerturbation.enabled();
   if (bumped) ns = m.normalPerturbation.apply(q, outward);
-  ns = faceForward(ns, ng);
-  if (bumped) ns = keepReflectionAbove(ns, ng, wo);
-
-  s.sc.p = hit.p;
-  s.sc.n = ns;
-  s.sc.ng = ng;
-  s.sc.wo = wo;
-  s.sc.frontFace = frontFace;
-  s.sc.bumped = bumped;
-  s.sc.terminatorShadowing = bumped && m.normalPerturbation.shadowing;
-  return s;
+  ns = faceForward(ns, sc.ng);
+  if (bumped) ns = keepReflectionAbove(ns, sc.ng, sc.wo);
+  sc.n = ns;
+  sc.bumped = bumped;
+  sc.terminatorShadowing = bumped && m.normalPerturbation.shadowing;
 }
 
 Vec3f keepReflectionAbove(const Vec3f& ns, const Vec3f& ng, const Vec3f& wo) {

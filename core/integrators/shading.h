@@ -3,11 +3,45 @@
 // and the bump- or normal-mapped shading normal. Every integrator builds its
 // ShadingContext here, so all of them see the same surface.
 #pragma once
+#include "core/geometry/triangle_mesh.h"
 #include "core/scene/scene.h"
 
 namespace lancer {
 
+// The hit of rh on object. Triangle meshes, the common case, without the virtual call:
+// their surfaceHit then inlines, and a caller that keeps the hit to itself pays only for
+// the fields it reads.
+inline SurfaceHit surfaceHitOf(const SceneObject& object, const Ray& ray, const RayHit& rh) {
+  const TriangleMesh* mesh = object.shape->triangleMesh();
+  return mesh ? mesh->surfaceHit(ray, rh) : object.shape->surfaceHit(ray, rh);
+}
+
+// The frame every integrator shades a hit in, before any texture: the direction to the
+// viewer wo, whether it lies on the shape's outward side, the geometric normal faced to
+// it, and the shading normal (hit.ns, or hit.ng when flat) as it is (outward) and faced to
+// the same side as ng (n).
+struct ShadingFrame {
+  Vec3f wo, ng, outward, n;
+  bool frontFace;
+};
+
+inline ShadingFrame shadingFrame(const SceneObject& object, const SurfaceHit& hit, const Ray& ray) {
+  ShadingFrame f;
+  f.wo = -normalize(ray.direction);
+  f.frontFace = dot(hit.ng, f.wo) > 0;
+  f.ng = f.frontFace ? hit.ng : -hit.ng;
+  f.outward = object.shading == ShadingMode::Flat ? hit.ng : hit.ns;
+  f.n = faceForward(f.outward, f.ng);
+  return f;
+}
+
 struct ShadedHit {
+  ShadedHit() = default;
+  // The shape writes the hit in place, and the rest is cleared field by field: built as
+  // an aggregate, the whole record (some 340 bytes) would be cleared first, on every ray.
+  ShadedHit(const SceneObject& o, const Ray& ray, const RayHit& rh)
+      : object(&o), hit(surfaceHitOf(o, ray, rh)) {}
+
   const SceneObject* object = nullptr;
   SurfaceHit hit;
   ShadingContext sc;
@@ -16,7 +50,34 @@ struct ShadedHit {
   Vec3f dndx, dndy;
 };
 
-ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& differential, const RayHit& rh);
+// The part of shadeHit for scenes that read textures, trace ray differentials or bump:
+// the texture query, the footprint, the perturbed normal. Out of line; outward is the
+// unperturbed outward normal (ShadingFrame::outward).
+void shadeTextured(const Scene& scene, const RayDifferential& differential, const RayHit& rh,
+                   const Vec3f& outward, ShadedHit& s);
+
+// Inline: every camera ray comes here, and a texture-free scene needs only the frame.
+// sc.texture is then empty but for n, the unperturbed normal that transparency reads
+// (nothing else looks a query up without textures).
+inline ShadedHit shadeHit(const Scene& scene, const Ray& ray, const RayDifferential& differential,
+                          const RayHit& rh) {
+  const SceneObject& object = scene.objects[rh.geomId];
+  ShadedHit s(object, ray, rh);
+  ShadingFrame f = shadingFrame(object, s.hit, ray);
+  ShadingContext& sc = s.sc;
+  sc.p = s.hit.p;
+  sc.wo = f.wo;
+  sc.ng = f.ng;
+  sc.frontFace = f.frontFace;
+  const Effects& effects = scene.effects;
+  if (effects.textures || effects.rayDifferentials || effects.bump) {
+    shadeTextured(scene, differential, rh, f.outward, s);
+  } else {
+    sc.texture.n = f.outward;
+    sc.n = f.n;
+  }
+  return s;
+}
 
 // Fills q's footprint (dpdx, dpdy, du/dx, ...) where the differential's rays meet the
 // tangent plane of the hit; leaves it zero when they miss it (grazing) or are invalid.

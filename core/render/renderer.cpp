@@ -8,10 +8,32 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "core/error.h"
 
 namespace lancer {
+
+namespace {
+
+// Zeroes what is not finite in a sample, counting it (NaN and Inf must not reach the
+// film). One test on the common path: a sum is finite only if each of its terms is, so
+// only a sample whose sum is not (or overflows) is checked value by value.
+void keepFinite(CameraSample& cs, RayCounters& counters) {
+  const Color &r = cs.radiance, &a = cs.albedo, &n = cs.normal;
+  if (std::isfinite(r.x + r.y + r.z + a.x + a.y + a.z + n.x + n.y + n.z + cs.depth)) return;
+  if (!isFinite(cs.radiance)) {
+    ++counters.nonFinite;
+    cs.radiance = Color(0.f);
+  }
+  if (!isFinite(cs.albedo) || !isFinite(cs.normal) || !std::isfinite(cs.depth)) {
+    ++counters.nonFinite;
+    cs.albedo = cs.normal = Color(0.f);
+    cs.depth = 0;
+  }
+}
+
+}  // namespace
 
 int resolveThreadCount(int requested) {
   return requested > 0 ? requested : tbb::info::default_concurrency();
@@ -63,15 +85,7 @@ RenderResult render(const Scene& scene, const RenderOptions& options, RenderCont
                 differential = camera.generateDifferential({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens, ray,
                                                            differentialScale);
               CameraSample cs = integrator.trace(scene, ray, differential, samples, local);
-              if (!isFinite(cs.radiance)) {
-                ++local.nonFinite;
-                cs.radiance = Color(0.f);
-              }
-              if (!isFinite(cs.albedo) || !isFinite(cs.normal) || !std::isfinite(cs.depth)) {
-                ++local.nonFinite;
-                cs.albedo = cs.normal = Color(0.f);
-                cs.depth = 0;
-              }
+              keepFinite(cs, local);
               film.add(x, y, cs);
             }
           }
