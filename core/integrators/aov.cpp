@@ -3,6 +3,8 @@
 // depth AOVs are filled as under any integrator. No lights, no secondary rays. Used to
 // look at a scene's geometry quickly, and by the primary-ray benchmark to measure the
 // engine's overhead over bare Embree.
+#include <vector>
+
 #include "core/integrators/integrator.h"
 #include "core/integrators/shading.h"
 #include "core/integrators/visibility.h"
@@ -17,6 +19,19 @@ class AovIntegrator final : public Integrator {
  public:
   explicit AovIntegrator(const Params& params) { readCommon(params); }
   bool usesLighting() const override { return false; }
+
+  void prepare(const Scene& scene) override {
+    // Without textures, footprints or bump, a material's diffuse reflectance is one colour
+    // (Material::diffuse) and the frame is all the shading there is: each object's albedo
+    // is looked up here, once.
+    plainScene_ = nullptr;
+    albedo_.clear();
+    const Effects& e = scene.effects;
+    if (e.textures || e.rayDifferentials || e.bump) return;
+    ShadingContext anywhere;
+    for (const SceneObject& o : scene.objects) albedo_.push_back(o.material->diffuse(anywhere));
+    plainScene_ = &scene;
+  }
 
   CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& differential,
                      SampleStream&, RayCounters& counters) const override {
@@ -37,10 +52,22 @@ class AovIntegrator final : public Integrator {
       out.radiance = scene.background;
       return out;
     }
+    if (&scene == plainScene_) {
+      // The frame of shadeHit and the object's albedo, without a shading context; the hit
+      // stays here, so that a mesh's (inline) surfaceHit computes only what is read of it.
+      const SceneObject& object = scene.objects[rh.geomId];
+      SurfaceHit surface = surfaceHitOf(object, ray, rh);
+      const Color& albedo = albedo_[rh.geomId];
+      return {albedo, 1.0f, albedo, shadingFrame(object, surface, ray).n, scene.camera->depth(surface.p)};
+    }
     ShadedHit shaded = shadeHit(scene, ray, differential, rh);
     Color albedo = shaded.object->material->diffuse(shaded.sc);
     return {albedo, 1.0f, albedo, shaded.sc.n, scene.camera->depth(shaded.hit.p)};
   }
+
+ private:
+  const Scene* plainScene_ = nullptr;  // the texture-free scene prepared for, if any
+  std::vector<Color> albedo_;          // its objects' diffuse reflectance, by geometry id
 };
 
 }  // namespace

@@ -1,7 +1,8 @@
 // From a ray's hit to what a material shades: the SurfaceHit, the normals faced towards
 // the viewer, the texture query with the pixel footprint from the ray differentials,
 // and the bump- or normal-mapped shading normal. Every integrator builds its
-// ShadingContext here, so all of them see the same surface.
+// ShadingContext here (the aov integrator, on texture-free scenes, only its frame:
+// shadingFrame), so all of them see the same surface.
 #pragma once
 #include "core/geometry/triangle_mesh.h"
 #include "core/scene/scene.h"

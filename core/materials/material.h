@@ -82,7 +82,9 @@ class Material {
   virtual ~Material() = default;
   // f(wo, wi) for wi on the side of n (reflection only; transmission is kt's ideal lobe).
   virtual Color brdf(const ShadingContext& sc, const Vec3f& wi) const = 0;
-  // The diffuse reflectance kd: the ambient term's factor and the albedo AOV.
+  // The diffuse reflectance kd: the ambient term's factor and the albedo AOV. It depends on
+  // the point only through textures (sc.texture): without them it is one colour, which
+  // the aov integrator looks up once per object.
   virtual Color diffuse(const ShadingContext& sc) const = 0;
   virtual bool usesTextures() const;
 
