@@ -19,8 +19,9 @@ constexpr EffectId kBump{6};
 constexpr EffectId kAlphaCutouts{7};
 constexpr EffectId kRayDifferentials{8};
 constexpr EffectId kMedia{9};
+constexpr EffectId kTextures{10};
 inline constexpr const char* kCoreNames[] = {"reflection",   "refraction", "transparency",  "transparent_shadows",
                                              "ambient",      "emission",   "bump_mapping",  "alpha_cutouts",
-                                             "ray_differentials", "media"};
+                                             "ray_differentials", "media", "textures"};
 
 }  // namespace lancer::effects

@@ -84,7 +84,7 @@ TEST_CASE("Effects.CoreIdsAreFixedAndMatchTheirNames") {
   const EffectId ids[] = {effects::kReflection, effects::kRefraction, effects::kTransparency,
                           effects::kTransparentShadows, effects::kAmbient, effects::kEmission,
                           effects::kBump, effects::kAlphaCutouts, effects::kRayDifferentials,
-                          effects::kMedia};
+                          effects::kMedia, effects::kTextures};
   size_t i = 0;
   for (const char* name : effects::kCoreNames) {
     INFO(name);
