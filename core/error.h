@@ -4,6 +4,7 @@
 #pragma once
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace lancer {
 
@@ -11,6 +12,11 @@ class Error : public std::runtime_error {
  public:
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
+
+// A token of a file as shown in a message: in single quotes, cut short and made
+// printable, because a corrupt (or binary) file can hand a reader arbitrarily long runs
+// of arbitrary bytes, and a message must stay one readable line.
+std::string quotedToken(std::string_view token);
 
 // Raised when a render is stopped on request (SIGINT, KeyboardInterrupt).
 class Cancelled : public Error {

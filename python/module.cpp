@@ -122,7 +122,7 @@ PYBIND11_MODULE(_lancer, m) {
       [](const std::string& text, const std::string& name, const std::string& baseDir,
          const std::vector<std::string>& overrides) {
         return PyScene{
-            std::shared_ptr<RenderScene>(loadSceneJson(parseJsonText(text, name), name, baseDir, overrides)),
+            std::shared_ptr<RenderScene>(loadSceneJson(parseJsonText(text, name, JsonLines::Unnamed), name, baseDir, overrides)),
             nullptr};
       },
       py::arg("text"), py::arg("name"), py::arg("base_dir"),

@@ -32,14 +32,7 @@ void fail(const std::string& name, size_t line, const std::string& message) {
 }
 
 std::string quoted(std::string_view token) {
-  constexpr size_t kMaxShown = 40;
-  std::string s = "'";
-  for (size_t i = 0; i < token.size() && i < kMaxShown; ++i) {
-    unsigned char c = static_cast<unsigned char>(token[i]);
-    s += (c >= 0x20 && c < 0x7f) ? char(c) : '?';
-  }
-  if (token.size() > kMaxShown) s += "...";
-  return s + "'";
+  return quotedToken(token);
 }
 
 std::string countOf(uint64_t n, const char* singular, const char* plural) {

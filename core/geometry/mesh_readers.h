@@ -17,8 +17,7 @@ MeshData readPly(std::string_view bytes, const std::string& name);
 // Throws lancer::Error("name:line: message"), or "name: message" when line is 0.
 [[noreturn]] void fail(const std::string& name, size_t line, const std::string& message);
 
-// A token as shown in messages: in single quotes, cut short and made printable, because a
-// corrupt (or binary) file can hand us arbitrarily long runs of arbitrary bytes.
+// A token as shown in messages (lancer::quotedToken, core/error.h).
 std::string quoted(std::string_view token);
 
 // "1 vertex", "4 vertices".

@@ -134,6 +134,8 @@ void readFilm(const Params& p, FilmSettings& film) {
       std::string name = list[i].get<std::string>();
       if (name != "albedo" && name != "normal" && name != "depth" && name != "variance")
         p.fail(key, "expected one of 'albedo', 'normal', 'depth', 'variance', got '" + name + "'");
+      if (std::find(film.aovs.begin(), film.aovs.end(), name) != film.aovs.end())
+        p.fail(key, "'" + name + "' is listed twice");
       film.aovs.push_back(name);
     }
   }
@@ -348,20 +350,6 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
 
 }  // namespace
 
-nlohmann::ordered_json parseJsonText(const std::string& text, const std::string& name) {
-  try {
-    return nlohmann::ordered_json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    size_t line = 1;
-    for (size_t i = 0; i < std::min(text.size(), size_t(e.byte ? e.byte - 1 : 0)); ++i)
-      line += text[i] == '\n';
-    std::string what = e.what();
-    auto pos = what.find("syntax error");
-    throw Error(name + ":" + std::to_string(line) +
-                ": invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
-  }
-}
-
 void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) {
   auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -370,8 +358,8 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
   nlohmann::ordered_json value;
   try {
     value = nlohmann::ordered_json::parse(text);
-  } catch (const nlohmann::json::parse_error&) {
-    value = text;  // a bare word: a string
+  } catch (const nlohmann::json::exception&) {
+    value = text;  // a bare word (or a number beyond a double, 1e400): a string
   }
   nlohmann::ordered_json* node = &json;
   size_t i = 0;
@@ -410,6 +398,7 @@ std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const st
   scene->name = name;
   PhaseTimer timer(*scene);
   for (const std::string& o : overrides) applyOverride(json, o);
+  checkJsonValues(json, name);  // dicts from Python and --set values did not pass parseJsonText
   scene->json = json;
   scene->hash = fnv1a(json.dump());
   BuildContext context(name, baseDir);
@@ -422,6 +411,17 @@ std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const st
 std::unique_ptr<RenderScene> loadSceneFile(const std::string& path,
                                            const std::vector<std::string>& overrides) {
   auto start = Clock::now();
+  // Only regular files, and not beyond kMaxSceneFileBytes: /dev/zero or a FIFO as the
+  // scene would be read until memory runs out.
+  std::error_code ec;
+  auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw Error(path + ": cannot open scene file");
+  if (std::filesystem::is_directory(status)) throw Error(path + ": cannot open scene file: is a directory");
+  if (!std::filesystem::is_regular_file(status)) throw Error(path + ": cannot open scene file: not a regular file");
+  auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxSceneFileBytes)
+    throw Error(path + ": scene file of " + std::to_string(size >> 20) + " MiB, beyond the " +
+                std::to_string(kMaxSceneFileBytes >> 20) + " MiB a scene may have (put meshes in mesh files)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open scene file");
   std::stringstream buffer;

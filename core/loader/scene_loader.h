@@ -4,17 +4,21 @@
 // but the front ends (command line, Python, benchmarks). It runs no pass.
 // Every error is one line naming the file and the JSON path (or file and line).
 #pragma once
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/params/json_text.h"  // parseJsonText, for the front ends
 #include "core/render/render_scene.h"
 
 namespace lancer {
 
 // The scene format version this lancer reads.
 constexpr int kSceneFormatVersion = 1;
+// The largest scene file read (its text is held in memory while it parses).
+constexpr uintmax_t kMaxSceneFileBytes = uintmax_t(1) << 30;
 
 // overrides: "film.width=256", "objects[1].radius=0.5" (the value is JSON, or a bare string).
 std::unique_ptr<RenderScene> loadSceneFile(const std::string& path,
@@ -24,8 +28,6 @@ std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const st
                                            const std::filesystem::path& baseDir,
                                            const std::vector<std::string>& overrides = {});
 
-// Parses JSON text; syntax errors read "NAME:LINE: message".
-nlohmann::ordered_json parseJsonText(const std::string& text, const std::string& name);
 void applyOverride(nlohmann::ordered_json& json, const std::string& assignment);
 
 }  // namespace lancer

@@ -9,7 +9,8 @@ std::filesystem::path BuildContext::resolveFile(const Params& params, const std:
   std::filesystem::path path = name;
   if (path.is_relative()) path = baseDir_ / path;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
+  std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!std::filesystem::is_regular_file(status)) {
     // Named as the user would type it: relative to the working directory when it lies
     // below it (so "scene.json: objects[0].file: file not found: meshes/bunny.obj"),
     // otherwise absolute.
@@ -19,7 +20,12 @@ std::filesystem::path BuildContext::resolveFile(const Params& params, const std:
       std::filesystem::path rel = shown.lexically_relative(cwd);
       if (!rel.empty() && *rel.begin() != "..") shown = rel;
     }
-    params.fail(key, "file not found: " + shown.string());
+    // A directory or a device (/dev/zero, a FIFO) is named for what it is: read as a
+    // file, a device would never end.
+    const char* problem = !std::filesystem::exists(status)      ? "file not found: "
+                          : std::filesystem::is_directory(status) ? "is a directory, not a file: "
+                                                                  : "not a regular file: ";
+    params.fail(key, problem + shown.string());
   }
   resolvedFiles_.push_back(path);
   return path;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/math/vec.h"
 #include "core/params/params.h"
 #include "core/plugin/plugin_loader.h"
@@ -41,6 +42,18 @@ class BuildContext {
   // Every file resolved is recorded (cache keys of passes name the files a scene read).
   std::filesystem::path resolveFile(const Params& params, const std::string& key) const;
   const std::vector<std::filesystem::path>& resolvedFiles() const { return resolvedFiles_; }
+  // read(path) on the file params[key] names, resolved as above. An error inside the file
+  // ("meshes/x.obj:3: ...") gets the scene's file and the key's JSON path in front, so
+  // that a scene naming several files says which object's file is wrong.
+  template <typename Read>
+  auto readFile(const Params& params, const std::string& key, Read&& read) const {
+    std::filesystem::path path = resolveFile(params, key);
+    try {
+      return read(path);
+    } catch (const Error& e) {
+      params.fail(key, e.what());
+    }
+  }
 
   // A pass this part needs, built by the loader after every object as if the scene had
   // listed it in "passes". `spec` is its JSON ({"type": ..., keys}); `name` is the name

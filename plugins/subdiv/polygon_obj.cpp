@@ -32,7 +32,7 @@ ControlMesh readPolygonObj(const std::string& path, const std::string& name) {
         char* end = nullptr;
         if (!(s >> t)) fail("a vertex needs 3 coordinates");
         p[k] = std::strtod(t.c_str(), &end);
-        if (*end != '\0' || !std::isfinite(p[k])) fail("expected a finite number, got '" + t + "'");
+        if (*end != '\0' || !std::isfinite(p[k])) fail("expected a finite number, got " + quotedToken(t));
       }
       mesh.vertices.push_back(p);
     } else if (tag == "f") {
@@ -44,7 +44,7 @@ ControlMesh readPolygonObj(const std::string& path, const std::string& name) {
         std::string head = t.substr(0, t.find('/'));
         char* end = nullptr;
         long i = std::strtol(head.c_str(), &end, 10);
-        if (head.empty() || *end != '\0' || i == 0) fail("expected a vertex index, got '" + t + "'");
+        if (head.empty() || *end != '\0' || i == 0) fail("expected a vertex index, got " + quotedToken(t));
         // A negative index counts back from the vertices read so far.
         if (i < 0) i = long(mesh.vertices.size()) + i + 1;
         if (i < 1 || i > long(mesh.vertices.size()))

@@ -121,8 +121,9 @@ std::unique_ptr<Shape> makeSubdiv(const Params& params, BuildContext& context) {
   if (params.has("file")) {
     for (const char* key : {"vertices", "faces"})
       if (params.has(key)) params.fail(key, "give either 'file' or inline 'vertices' and 'faces', not both");
-    auto path = context.resolveFile(params, "file");
-    mesh = subdiv::readPolygonObj(path.string(), params.string("file"));
+    mesh = context.readFile(params, "file", [&](const auto& path) {
+      return subdiv::readPolygonObj(path.string(), params.string("file"));
+    });
     source = "'" + params.string("file") + "'";
   } else {
     readInline(params, mesh);

@@ -387,7 +387,8 @@ TEST_CASE("Patches.InlineAndFileErrors", "[patches]") {
     Json scene = {{"objects", Json::array({{{"type", "bezier_patch"}, {"file", file.string()}}})}};
     loadSceneJson(scene, "test", LANCER_SOURCE_DIR);
   };
-  std::string f = (dir / "bad.patches").string();
+  // Errors inside the file name the scene and the key first.
+  std::string f = "test: objects[0].file: " + (dir / "bad.patches").string();
   std::string indices = "1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16\n";
   std::string vertices = "16\n";
   for (int i = 0; i < 16; ++i) vertices += std::to_string(i % 4) + ".0," + std::to_string(i / 4) + ",0\n";

@@ -192,7 +192,8 @@ TEST_CASE("Subdiv.PolygonObjAndErrors", "[subdiv]") {
     std::ofstream(f) << text;
     test::build<Shape>(TypeCategory::Shape, {{"type", "subdiv"}, {"file", f.string()}});
   };
-  std::string f = (dir / "bad.obj").string();
+  // Errors inside the file name the scene and the key first.
+  std::string f = "test: x.file: " + (dir / "bad.obj").string();
   REQUIRE_THROWS_WITH(bad("v 0 0 0\nv 1 0 0\nf 1 2 3\n"), f + ":3: vertex index 3 is out of range (2 vertices so far)");
   REQUIRE_THROWS_WITH(bad("v 0 0 0\nv 1 0\n"), f + ":2: a vertex needs 3 coordinates");
   REQUIRE_THROWS_WITH(bad("v 0 0 0\nv 1 0 0\nf 1 2\n"), f + ":3: a face needs at least 3 vertices, got 2");

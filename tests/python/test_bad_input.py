@@ -50,9 +50,9 @@ def test_every_broken_scene_has_an_expected_error():
 def test_expected_errors_are_well_formed():
     for name, message in EXPECTED.items():
         assert "\n" not in message, name
-        # Each names its file: the scene ("FILE: JSONPATH: ..." or "FILE:LINE: ..."),
-        # or the mesh file it references ("meshes/x.obj:3: ...").
-        assert message.startswith((name + ": ", name + ":", "meshes/", "not_a_mesh.stl: ")), (name, message)
+        # Each names the scene first ("FILE: JSONPATH: ..." or "FILE:LINE: ..."), errors
+        # inside a file it references too ("FILE: objects[0].file: meshes/x.obj:3: ...").
+        assert message.startswith((name + ": ", name + ":")), (name, message)
 
 
 def assert_same_error(actual, expected):
@@ -172,3 +172,32 @@ def test_dict_errors_name_the_dict():
     with pytest.raises(lancer.LancerError) as info:
         lancer.load(scene)
     assert str(info.value) == "<dict>: objects[0].radius: expected a positive number, got -1"
+
+
+# --- numbers beyond a float, and what is not a scene file ----------------------------
+
+def test_dict_number_beyond_float_refused():
+    scene = small_scene()
+    scene["objects"][0]["radius"] = 1e39
+    with pytest.raises(lancer.LancerError) as info:
+        lancer.load(scene)
+    assert str(info.value) == "<dict>: objects[0].radius: 1e+39 is beyond the range of a float (|x| <= 3.4e38)"
+    scene["objects"][0]["radius"] = 3.4e38  # control: the largest float's neighbourhood loads
+    assert lancer.load(scene).width == 8
+
+
+def test_set_number_beyond_float_refused(lancer_cli):
+    r = run_cli(lancer_cli, "info", "objects_negative_radius.json", "--set", "objects[0].radius=-1e300")
+    assert (r.returncode, r.stderr) == (
+        1, "lancer: objects_negative_radius.json: objects[0].radius: -1e+300 is beyond the range of a float "
+        "(|x| <= 3.4e38)\n")
+    # 1e400 overflows a double: taken as the bare word it is, which is not a number.
+    r = run_cli(lancer_cli, "info", "objects_negative_radius.json", "--set", "objects[0].radius=1e400")
+    assert (r.returncode, r.stderr) == (
+        1, 'lancer: objects_negative_radius.json: objects[0].radius: expected a positive number, got "1e400"\n')
+
+
+@pytest.mark.parametrize("path, problem", [("/dev/zero", "not a regular file"), ("meshes", "is a directory")])
+def test_scene_that_is_not_a_file_refused(lancer_cli, path, problem):
+    r = run_cli(lancer_cli, "info", path)
+    assert (r.returncode, r.stderr, r.stdout) == (1, f"lancer: {path}: cannot open scene file: {problem}\n", "")

@@ -8,7 +8,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 # Bottom to top. Every folder of core/ (and its loose files) belongs to exactly one.
 LAYERS = {
-    "base": {"math", "sampling", "params", "plugin", "image", "effects", "color", "error.h", "paths.h", "paths.cpp"},
+    "base": {"math", "sampling", "params", "plugin", "image", "effects", "color", "error.h", "error.cpp", "paths.h", "paths.cpp"},
     "world": {"geometry", "camera", "lights", "materials", "textures", "media", "passes", "scene"},
     "rendering": {"analysis", "integrators", "film", "render"},
     "front": {"loader", "cli", "bench"},
