@@ -121,9 +121,9 @@ PYBIND11_MODULE(_lancer, m) {
       "load_json",
       [](const std::string& text, const std::string& name, const std::string& baseDir,
          const std::vector<std::string>& overrides) {
-        return PyScene{
-            std::shared_ptr<RenderScene>(loadSceneJson(parseJsonText(text, name, JsonLines::Unnamed), name, baseDir, overrides)),
-            nullptr};
+        return PyScene{std::shared_ptr<RenderScene>(loadSceneJson(
+                           parseJsonText(text, name, JsonLines::Unnamed), name, baseDir, overrides)),
+                       nullptr};
       },
       py::arg("text"), py::arg("name"), py::arg("base_dir"),
       py::arg("overrides") = std::vector<std::string>{});

@@ -33,8 +33,8 @@ std::unique_ptr<Shape> makeMesh(const Params& params, BuildContext& context) {
   std::string description;
   if (params.has("file")) {
     if (params.has("vertices")) params.fail("vertices", "give either 'file' or inline 'vertices', not both");
-    mesh = context.readFile(params, "file",
-                            [&](const auto& path) { return loadMeshFile(path.string(), params.string("file")); });
+    mesh = context.readFile(
+        params, "file", [&](const auto& path) { return loadMeshFile(path.string(), params.string("file")); });
     description = "mesh '" + params.string("file") + "'";
   } else {
     mesh.positions = readTriples(params, "vertices", 0);

@@ -417,11 +417,13 @@ std::unique_ptr<RenderScene> loadSceneFile(const std::string& path,
   auto status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status)) throw Error(path + ": cannot open scene file");
   if (std::filesystem::is_directory(status)) throw Error(path + ": cannot open scene file: is a directory");
-  if (!std::filesystem::is_regular_file(status)) throw Error(path + ": cannot open scene file: not a regular file");
+  if (!std::filesystem::is_regular_file(status))
+    throw Error(path + ": cannot open scene file: not a regular file");
   auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > kMaxSceneFileBytes)
     throw Error(path + ": scene file of " + std::to_string(size >> 20) + " MiB, beyond the " +
-                std::to_string(kMaxSceneFileBytes >> 20) + " MiB a scene may have (put meshes in mesh files)");
+                std::to_string(kMaxSceneFileBytes >> 20) +
+                " MiB a scene may have (put meshes in mesh files)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open scene file");
   std::stringstream buffer;

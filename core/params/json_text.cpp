@@ -1,8 +1,8 @@
 #include "core/params/json_text.h"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
-#include <algorithm>
 #include <cstdio>
 #include <iterator>
 #include <unordered_map>

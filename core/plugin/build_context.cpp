@@ -22,7 +22,7 @@ std::filesystem::path BuildContext::resolveFile(const Params& params, const std:
     }
     // A directory or a device (/dev/zero, a FIFO) is named for what it is: read as a
     // file, a device would never end.
-    const char* problem = !std::filesystem::exists(status)      ? "file not found: "
+    const char* problem = !std::filesystem::exists(status)        ? "file not found: "
                           : std::filesystem::is_directory(status) ? "is a directory, not a file: "
                                                                   : "not a regular file: ";
     params.fail(key, problem + shown.string());

@@ -416,8 +416,9 @@ std::unique_ptr<Shape> makeBezierPatch(const Params& params, BuildContext& conte
   std::string source;
   if (params.has("file")) {
     if (params.has("patches")) params.fail("patches", "give either 'file' or inline 'patches', not both");
-    patches = context.readFile(params, "file",
-                               [&](const auto& path) { return readPatchFile(path.string(), params.string("file")); });
+    patches = context.readFile(params, "file", [&](const auto& path) {
+      return readPatchFile(path.string(), params.string("file"));
+    });
     source = "'" + params.string("file") + "'";
   } else if (params.has("patches")) {
     patches = readInlinePatches(params);

@@ -81,7 +81,8 @@ std::vector<bezier::Patch> parsePatchText(const std::string& text, const std::st
   auto count = [&](const std::string& what) {
     const auto& [line, s] = take(what);
     long n = 0;
-    if (!parsePositive(s, n) || n > 10000000) fail(line, "expected " + what + " (one positive integer), got " + quotedToken(s));
+    if (!parsePositive(s, n) || n > 10000000)
+      fail(line, "expected " + what + " (one positive integer), got " + quotedToken(s));
     return n;
   };
 
@@ -108,7 +109,8 @@ std::vector<bezier::Patch> parsePatchText(const std::string& text, const std::st
     std::vector<std::string> f = fields(s);
     if (f.size() != 3) fail(line, which + ": expected 3 comma-separated coordinates x,y,z, got " + std::to_string(f.size()));
     for (int k = 0; k < 3; ++k)
-      if (!parseFinite(f[k], vertices[v][k])) fail(line, which + ": expected a finite number, got " + quotedToken(f[k]));
+      if (!parseFinite(f[k], vertices[v][k]))
+        fail(line, which + ": expected a finite number, got " + quotedToken(f[k]));
   }
   if (!lines.done()) fail(lines.lines[lines.next].first, "unexpected content after the last vertex");
 
