@@ -1,4 +1,5 @@
-// "whitted": the seed's recursive ray tracer (3.4.1, after Whitted 1980).
+// "whitted": the seed's recursive ray tracer (3.4.1, after Whitted 1980), walked with an
+// explicit stack (see radiance()).
 //
 // At each hit: emission, direct light from every light (a shadow ray per light sample
 // unless the light has shadows: false; area lights sampled), the ambient term kd * I_a,
@@ -12,6 +13,7 @@
 // or when max_depth segments (camera ray included) have been traced. The last segment
 // sees emitters only, as with max_depth 1.
 #include <cmath>
+#include <vector>
 
 #include "core/effects/core_effects.h"
 #include "core/geometry/triangle_mesh.h"
@@ -53,24 +55,108 @@ class WhittedIntegrator final : public Integrator {
                      SampleStream& samples, RayCounters& counters) const override {
     CameraSample out;
     ++counters.camera;
-    out.radiance = radiance(scene, ray, differential, 1, Color(1.f), samples, counters, &out);
+    out.radiance = radiance(scene, ray, differential, samples, counters, &out);
     return out;
   }
 
  private:
-  // differential: of `ray` (the camera's, carried through mirrors and refractions;
-  // invalid when unknown).
-  Color radiance(const Scene& scene, Ray ray, const RayDifferential& differential, int depth,
-                 const Color& weight, SampleStream& samples, RayCounters& counters,
-                 CameraSample* firstHit) const {
+  // The ray tree is walked with an explicit stack rather than by recursion: a branch may
+  // run max_depth segments deep (a mirror box, or glass with min_contribution 0), and at
+  // max_depth 10,000 the recursion overflowed a worker thread's stack (issue 11). Each
+  // vertex that waits for a child is a Node on the stack; its stage says which child it
+  // tries next, or which one it waits for. The children are visited, and every sum formed,
+  // in the order and association of the recursive form, so that images stay bit-identical.
+  enum class Stage {
+    Refraction,
+    AfterRefraction,
+    Reflection,
+    AfterReflection,
+    Transparency,
+    AfterTransparency,
+    Done
+  };
+
+  struct Node {
+    ShadedHit s;
+    RayDifferential differential;  // of the ray that reached this vertex
+    Vec3f direction;               // that ray's, unit (the ray through a transparency goes on along it)
+    Vec3f wt;                      // the refracted direction, once found
+    float eta = 1;                 // and its relative index
+    int depth = 1;
+    Color weight, surfaceWeight, kr, kt, surface, result;
+    float t = 0;
+    Stage stage = Stage::Refraction;
+  };
+
+  // A ray to trace from a node, with its depth and weight.
+  struct Branch {
+    Ray ray;
+    RayDifferential differential;
+    int depth;
+    Color weight;
+  };
+
+  // The radiance along a camera ray; firstHit receives the first hit's AOVs.
+  Color radiance(const Scene& scene, const Ray& ray, const RayDifferential& differential,
+                 SampleStream& samples, RayCounters& counters, CameraSample* firstHit) const {
+    // One stack per worker thread, kept between samples so that its memory is reused.
+    thread_local std::vector<Node> stack;
+    const size_t base = stack.size();
+    Node node;
+    Color value;
+    bool done = start(scene, {ray, differential, 1, Color(1.f)}, samples, counters, firstHit, node, value);
+    for (;;) {
+      if (!done) {  // node waits for a child: keep it, and start the child
+        stack.push_back(std::move(node));
+        Branch b = next(stack.back(), counters);
+        done = start(scene, b, samples, counters, nullptr, node, value);
+        continue;
+      }
+      if (stack.size() == base) return value;
+      // A child's radiance is ready: its parent takes it and moves on to its next child.
+      Node& parent = stack.back();
+      switch (parent.stage) {
+        case Stage::AfterRefraction:
+          parent.surface += parent.kt * value;
+          parent.stage = Stage::Reflection;
+          break;
+        case Stage::AfterReflection:
+          parent.surface += parent.kr * value;
+          parent.stage = Stage::Transparency;
+          break;
+        default:  // AfterTransparency
+          parent.result += value * parent.t;
+          parent.stage = Stage::Done;
+          break;
+      }
+      if (nextChildDue(scene, parent)) {
+        Branch b = next(parent, counters);
+        done = start(scene, b, samples, counters, nullptr, node, value);
+      } else {
+        value = parent.result;
+        stack.pop_back();
+      }
+    }
+  }
+
+  // Traces a branch and shades its vertex up to its first child. True when the vertex
+  // needs no child (value is its radiance); false when `node` holds it, with a child due.
+  bool start(const Scene& scene, const Branch& b, SampleStream& samples, RayCounters& counters,
+             CameraSample* firstHit, Node& node, Color& value) const {
+    Ray ray = b.ray;
     if (!isValidRay(ray)) {
       ++counters.invalid;
-      return Color(0.f);
+      value = Color(0.f);
+      return true;
     }
     const Vec3f eye = ray.origin;  // before cut-outs move the ray on
     RayHit rh;
-    if (!intersectSurface(scene, ray, rh)) return leaves(ray);
-    ShadedHit s = shadeHit(scene, ray, differential, rh);
+    if (!intersectSurface(scene, ray, rh)) {
+      value = leaves(ray);
+      return true;
+    }
+    node.s = shadeHit(scene, ray, b.differential, rh);
+    const ShadedHit& s = node.s;
     const Material& m = *s.object->material;
     if (firstHit) {
       firstHit->alpha = 1;
@@ -79,59 +165,105 @@ class WhittedIntegrator final : public Integrator {
       firstHit->depth = scene.camera->depth(s.hit.p);
     }
 
-    Color result(0.f);
+    node.result = Color(0.f);
     if (scene.effects.runs(effects::kEmission) && !isBlack(m.emission) && (s.sc.frontFace || m.twoSided))
-      result += m.emission;
-    if (depth >= settings.maxDepth) return result;  // the last segment sees emitters only
+      node.result += m.emission;
+    if (b.depth >= settings.maxDepth) {  // the last segment sees emitters only
+      value = node.result;
+      return true;
+    }
 
     // n_z from the unperturbed normal, as shadow rays see it.
-    float t = scene.effects.runs(effects::kTransparency)
-                  ? m.transparency.at(dot(s.sc.texture.n, s.sc.wo), s.sc.texture)
-                  : 0.0f;
-    Color surface = directLight(scene, s, eye, depth == 1 && scene.camera->isParallel(), samples, counters);
-    if (scene.effects.runs(effects::kAmbient)) surface += m.diffuse(s.sc) * ambient_;
+    node.t = scene.effects.runs(effects::kTransparency)
+                 ? m.transparency.at(dot(s.sc.texture.n, s.sc.wo), s.sc.texture)
+                 : 0.0f;
+    node.surface = directLight(scene, s, eye, b.depth == 1 && scene.camera->isParallel(), samples, counters);
+    if (scene.effects.runs(effects::kAmbient)) node.surface += m.diffuse(s.sc) * ambient_;
 
-    Color surfaceWeight = weight * (1 - t);
-    Color kr(0.f), kt(0.f);
+    node.surfaceWeight = b.weight * (1 - node.t);
+    node.kr = node.kt = Color(0.f);
     if (scene.effects.runs(effects::kReflection) || scene.effects.runs(effects::kRefraction))
-      m.whittedWeights(s.sc, kr, kt);
-    if (!scene.effects.runs(effects::kReflection)) kr = Color(0.f);
-    if (scene.effects.runs(effects::kRefraction)) {
-      if (!isBlack(kt)) {
-        // Entering through the side of the geometric normal bends by 1 / ior.
-        float eta = s.sc.frontFace ? 1 / m.ior : m.ior;
-        Vec3f wt;
-        if (refractDirection(s.sc.wo, s.sc.n, eta, wt)) {
-          Color w = surfaceWeight * kt;
-          if (maxComponent(w) >= settings.minContribution) {
-            ++counters.refraction;
-            surface += kt * radiance(scene, spawn(s.hit, wt), refractDifferential(s, differential, wt, eta),
-                                     depth + 1, w, samples, counters, nullptr);
+      m.whittedWeights(s.sc, node.kr, node.kt);
+    if (!scene.effects.runs(effects::kReflection)) node.kr = Color(0.f);
+    node.differential = b.differential;
+    node.direction = normalize(ray.direction);
+    node.depth = b.depth;
+    node.weight = b.weight;
+    node.stage = Stage::Refraction;
+    if (nextChildDue(scene, node)) return false;
+    value = node.result;
+    return true;
+  }
+
+  // Whether a branch of this weight is traced: its largest channel reaches
+  // min_contribution and is not zero (a zero weight adds exactly nothing; with
+  // min_contribution 0, glass would otherwise run each branch on to max_depth after its
+  // weight underflowed).
+  bool worthTracing(const Color& w) const {
+    float c = maxComponent(w);
+    return c >= settings.minContribution && c > 0;
+  }
+
+  // Moves node on to its next child: true when one is due (its stage is then the child's
+  // After* stage, and next() makes it); false when none is left, and node.result is the
+  // vertex's radiance.
+  bool nextChildDue(const Scene& scene, Node& node) const {
+    for (;;) {
+      switch (node.stage) {
+        case Stage::Refraction:
+          node.stage = Stage::Reflection;
+          if (scene.effects.runs(effects::kRefraction) && !isBlack(node.kt)) {
+            // Entering through the side of the geometric normal bends by 1 / ior.
+            node.eta = node.s.sc.frontFace ? 1 / node.s.object->material->ior : node.s.object->material->ior;
+            if (refractDirection(node.s.sc.wo, node.s.sc.n, node.eta, node.wt)) {
+              if (worthTracing(node.surfaceWeight * node.kt)) {
+                node.stage = Stage::AfterRefraction;
+                return true;
+              }
+            } else {
+              node.kr += node.kt;  // total internal reflection: the transmitted weight goes to the mirror ray
+            }
           }
-        } else {
-          kr += kt;  // total internal reflection: the transmitted weight goes to the mirror ray
-        }
+          break;
+        case Stage::Reflection:
+          node.stage = Stage::Transparency;
+          if (!isBlack(node.kr) && worthTracing(node.surfaceWeight * node.kr)) {
+            node.stage = Stage::AfterReflection;
+            return true;
+          }
+          break;
+        case Stage::Transparency:
+          node.result += node.surface * (1 - node.t);
+          node.stage = Stage::Done;
+          if (node.t > 0 && worthTracing(node.weight * node.t)) {
+            node.stage = Stage::AfterTransparency;
+            return true;
+          }
+          return false;
+        default:
+          return false;
       }
     }
-    if (!isBlack(kr)) {
-      Color w = surfaceWeight * kr;
-      if (maxComponent(w) >= settings.minContribution) {
+  }
+
+  // The child that nextChildDue() found due, counted.
+  static Branch next(const Node& node, RayCounters& counters) {
+    const ShadedHit& s = node.s;
+    switch (node.stage) {
+      case Stage::AfterRefraction:
+        ++counters.refraction;
+        return {spawn(s.hit, node.wt), refractDifferential(s, node.differential, node.wt, node.eta),
+                node.depth + 1, node.surfaceWeight * node.kt};
+      case Stage::AfterReflection: {
         ++counters.reflection;
         Vec3f wr = reflectDirection(s.sc.wo, s.sc.n);
-        surface += kr * radiance(scene, spawn(s.hit, wr), reflectDifferential(s, differential, wr), depth + 1,
-                                 w, samples, counters, nullptr);
+        return {spawn(s.hit, wr), reflectDifferential(s, node.differential, wr), node.depth + 1,
+                node.surfaceWeight * node.kr};
       }
+      default:  // AfterTransparency
+        ++counters.transparency;
+        return {spawn(s.hit, node.direction), node.differential, node.depth + 1, node.weight * node.t};
     }
-    result += surface * (1 - t);
-
-    if (t > 0 && maxComponent(weight * t) >= settings.minContribution) {
-      ++counters.transparency;
-      Vec3f d = normalize(ray.direction);
-      result +=
-          radiance(scene, spawn(s.hit, d), differential, depth + 1, weight * t, samples, counters, nullptr) *
-          t;
-    }
-    return result;
   }
 
   static Ray spawn(const SurfaceHit& hit, const Vec3f& direction) {
