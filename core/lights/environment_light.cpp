@@ -15,10 +15,15 @@ EnvironmentLight::EnvironmentLight(const Color& radiance) : constant_(radiance) 
   black_ = lancer::isBlack(radiance);
 }
 
-EnvironmentLight::EnvironmentLight(std::vector<Color> texels, int width, int height, float scale, float rotateDegrees)
+EnvironmentLight::EnvironmentLight(std::vector<Color> texels, int width, int height, float scale,
+                                   double rotateDegrees)
     : texels_(std::move(texels)), width_(width), height_(height) {
   type = "environment";
-  float a = radians(rotateDegrees);
+  // Reduced modulo 360 in double first (fmod is exact): a float angle beyond float range is
+  // Inf, whose sine and cosine are NaN, and NaN texel coordinates became out-of-range
+  // indices (the crash of issue 11); a large finite float angle keeps no digit of its
+  // fraction of a turn once turned into radians. Angles within a turn convert as before.
+  float a = radians(float(std::fmod(rotateDegrees, 360.0)));
   cosRot_ = std::cos(a);
   sinRot_ = std::sin(a);
   std::vector<float> weight(texels_.size());
@@ -103,7 +108,7 @@ std::unique_ptr<Light> makeEnvironment(const Params& params, BuildContext& conte
   if (hasFile == hasRadiance)
     params.fail(hasFile ? "radiance" : "", "an environment takes either file (a lat-long image) or radiance");
   float scale = float(params.nonNegative("scale", 1.0));
-  float rotate = float(params.number("rotate", 0.0));
+  double rotate = params.number("rotate", 0.0);
   std::unique_ptr<EnvironmentLight> light;
   if (hasRadiance) {
     light = std::make_unique<EnvironmentLight>(params.color("radiance") * scale);

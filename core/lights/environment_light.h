@@ -25,8 +25,8 @@ class EnvironmentLight final : public Light {
   // A constant environment of this radiance.
   explicit EnvironmentLight(const Color& radiance);
   // A lat-long image (width x height RGB, row-major from the top row), times scale,
-  // turned by rotateDegrees about +y.
-  EnvironmentLight(std::vector<Color> texels, int width, int height, float scale, float rotateDegrees);
+  // turned by rotateDegrees about +y (any finite angle: it is reduced modulo 360 in double).
+  EnvironmentLight(std::vector<Color> texels, int width, int height, float scale, double rotateDegrees);
 
   bool sample(const Vec3f&, SampleStream&, LightSample&) const override { return false; }
   bool isEnvironment() const override { return true; }
