@@ -54,7 +54,7 @@ class Sphere final : public Shape, public UserGeometry, public Solid {
   }
 
   SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const override {
-    return hitAt(Vec3d(ray.origin) + Vec3d(ray.direction) * double(hit.t));
+    return hitAt(Vec3d(ray.origin) + Vec3d(ray.direction) * double(hit.t), Vec3d(ray.direction));
   }
 
   const Solid* solid() const override { return this; }
@@ -85,11 +85,18 @@ class Sphere final : public Shape, public UserGeometry, public Solid {
   }
 
   SurfaceHit crossingHit(const Vec3d& origin, const Vec3d& direction, const Crossing& c) const override {
-    return hitAt(origin + direction * c.t);
+    return hitAt(origin + direction * c.t, direction);
   }
 
-  SurfaceHit hitAt(const Vec3d& p) const {
-    Vec3d n = normalize(p - center_);
+  // p: the hit as computed along the ray of this direction.
+  SurfaceHit hitAt(const Vec3d& p, const Vec3d& direction) const {
+    // p - c gives the normal's direction while p is within rounding of the surface. On a
+    // sphere smaller than the rounding of p itself (radius 1e-30: Embree's float t alone is
+    // off by more), p can land on the centre, and p - c = 0 gave a NaN normal (issue 11's
+    // torture suite). The ray then passes within rounding of the centre, where the sphere
+    // faces it: the normal is -direction.
+    Vec3d toP = p - center_;
+    Vec3d n = lengthSquared(toP) > 0 ? normalize(toP) : -normalize(direction);
     Vec3d onSphere = center_ + n * radius_;
     SurfaceHit s;
     s.p = Vec3f(onSphere);
