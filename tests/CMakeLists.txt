@@ -26,6 +26,10 @@ lancer_add_plugin(NAME lancer_test_passes DIR ${CMAKE_BINARY_DIR}/tests/plugins
 # scene contract, found like the test plugin through LANCER_PLUGIN_PATH.
 lancer_add_plugin(NAME lancer_test_curves DIR ${CMAKE_BINARY_DIR}/tests/plugins
   TYPES shape:test_curves SOURCES plugin/test_curves.cpp)
+# The torture suite's control: an integrator that returns NaN or Inf on purpose, to show
+# that the report's non-finite counter counts.
+lancer_add_plugin(NAME lancer_test_nonfinite DIR ${CMAKE_BINARY_DIR}/tests/plugins
+  TYPES integrator:test_nonfinite SOURCES plugin/test_nonfinite.cpp)
 
 set(LANCER_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME pytest COMMAND ${LANCER_VENV_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)

@@ -11,7 +11,10 @@
 //   curve    "round" (default, a tube), "flat" (a ribbon facing the ray) or
 //            "normal_oriented" (a ribbon facing `normals`; cubic bases only).
 //   points   a flat list of x, y, z control points.
-//   radius   one positive number (default 0.05), or `radii`: one per point.
+//   radius   one number >= 0 (default 0.05), or `radii`: one per point, each >= 0. A zero
+//            radius is a strand's tapered tip (hair ends in one), or a strand of no width
+//            at all, which Embree never hits and which emits nothing: the torture suite
+//            (tests/torture/zero_radius_curves.json) renders both.
 //   normals  normal_oriented only (required there): one x, y, z per point.
 //   strands  optional list of point counts, one per strand, summing to the number of
 //            points (default: one strand of every point). A strand of n points has n - 1
@@ -177,11 +180,11 @@ std::unique_ptr<Shape> makeTestCurves(const Params& params, BuildContext&) {
       params.fail("radii", "expected " + std::to_string(positions.size()) + " radii (one per point), got " +
                                std::to_string(r.size()));
     for (size_t i = 0; i < r.size(); ++i) {
-      if (!(r[i] > 0)) params.fail("radii", "expected positive radii");
+      if (!(r[i] >= 0)) params.fail("radii", "expected radii >= 0");
       radii[i] = float(r[i]);
     }
   } else {
-    std::fill(radii.begin(), radii.end(), float(params.positive("radius", 0.05)));
+    std::fill(radii.begin(), radii.end(), float(params.nonNegative("radius", 0.05)));
   }
   std::vector<Vec3f> normals;
   if (type == CurveType::NormalOriented) {
