@@ -148,6 +148,20 @@ def grazing_sphere(a, report, image):
     assert 69 <= a.sum() <= 81
 
 
+def grazing_curves(a, report, image):
+    # The round linear tube of radius 2 from (-10, 8) to (10, 8) (a cylinder with sphere
+    # caps, Embree's round linear curve): centres nearer than 2 to the segment are hit, none
+    # farther within 3; 44 centres lie at exactly 2 (tangent rays). Rows above y = 5 only
+    # (the other curves lie below).
+    x, y = lattice(32)
+    dx = np.maximum(abs(x) - 10, 0)
+    d2 = dx * dx + (y - 8) ** 2
+    upper = y > 5
+    assert (upper & (d2 == 4)).sum() == 44
+    assert a[upper & (d2 < 4)].min() == 1
+    assert a[upper & (d2 > 4) & (d2 <= 9)].max() == 0
+
+
 def far(a, report, image):
     # Radius 10 pixels, 1e5 or 1e7 units from the origin: 305 centres strictly inside,
     # 12 on the circle; the other objects lie beyond 10.5 pixels.
@@ -194,6 +208,7 @@ def deep_mirror(a, report, image):
 
 ANALYTIC = {
     "grazing_sphere": grazing_sphere,
+    "grazing_curves": grazing_curves,
     "far_1e5": far,
     "far_1e7": far,
     "csg_coincident_empty": csg_empty,
