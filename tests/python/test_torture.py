@@ -12,6 +12,7 @@ boundary, which may go either way: the checks allow exactly those."""
 import json
 import os
 import pathlib
+import re
 import subprocess
 
 import numpy as np
@@ -107,12 +108,15 @@ def test_grazing_scenes_under_path(rendered, name):
     rendered(name, "--set", "integrator.type=path", "--spp", "2")
 
 
-@pytest.mark.parametrize("name", [s for s in SCENES if s.startswith(("far_1e5_grazing_", "far_1e7_grazing_"))])
+FAR_GRAZING = [s for s in SCENES if s.startswith(("far_1e5_grazing_", "far_1e7_grazing_"))]
+
+
+@pytest.mark.parametrize("name", FAR_GRAZING)
 def test_far_grazing_scenes_match_near_ones(rendered, name):
     """A grazing scene moved 1e5 from the origin (ulp 0.0078), or scaled by 32 and moved
-    1e7 (ulp 1), covers what it covers at the origin, but for pixels on a silhouette or in a face plane in the scene at the origin
-    (whose 3x3 neighbourhood there holds both hits and misses): those rays are decided by
-    rounding either way."""
+    1e7 (ulp 1), covers what it covers at the origin, but for pixels on a silhouette or
+    in a face plane in the scene at the origin (whose 3x3 neighbourhood there holds both
+    hits and misses): those rays are decided by rounding either way."""
     near_name = name[len("far_1e5_"):]  # as long as "far_1e7_"
     far_image, _ = rendered(name)
     near_image, _ = rendered(near_name)
@@ -134,7 +138,7 @@ def test_refused_scene_gives_one_line(lancer_cli, env, out_dir, name):
     assert r.returncode == 1
     assert r.stderr == f"lancer: {scene}: {REFUSED[name]}\n"
     assert not image.exists()
-    with pytest.raises(lancer.LancerError, match="up is parallel to the view direction"):
+    with pytest.raises(lancer.LancerError, match=re.escape(REFUSED[name])):
         lancer.load(str(scene))
 
 
