@@ -2,7 +2,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "core/lights/environment_light.h"
 #include "core/lights/light.h"
+#include "core/sampling/sample_stream.h"
 #include "test_helpers.h"
 
 using namespace lancer;
@@ -74,4 +76,35 @@ TEST_CASE("Light.AreaEstimatesIrradiance") {
   SampleStream samples(0, 0, 0);
   LightSample ls;
   REQUIRE_FALSE(light.sample({0, 4, 0}, samples, ls));
+}
+
+// An environment's rotate reaches the light as a double and is reduced modulo 360 there:
+// an angle beyond float range (1e39, 1e300: Inf as a float, whose sine is NaN) crashed
+// the lookup with NaN texel coordinates (issue 11), and a large angle that a float holds
+// (1e30) kept no digit of its fraction of a turn once in radians. Each must give the
+// lookups of its remainder modulo 360.
+TEST_CASE("Light.EnvironmentRotateBeyondFloatRange") {
+  std::vector<Color> texels;
+  for (int k = 0; k < 8; ++k) texels.push_back(Color(float(k + 1), 0.5f, float(8 - k)));
+  for (double angle : {1e30, 3e38, 1e39, 1e300, -1e300, 720.0 + 30.0}) {
+    CAPTURE(angle);
+    EnvironmentLight big(texels, 4, 2, 1.0f, angle);
+    EnvironmentLight reduced(texels, 4, 2, 1.0f, std::fmod(angle, 360.0));
+    SampleStream samples(0, 0, 0);
+    for (int i = 0; i < 64; ++i) {
+      Vec2f u = samples.next2D();
+      Vec3f d = normalize(Vec3f(u.x - 0.5f, u.y - 0.5f, 0.3f));
+      Color c = big.eval(d);
+      CHECK(isFinite(c));
+      CHECK(c == reduced.eval(d));
+      CHECK(big.pdf(d) == reduced.pdf(d));
+      Vec3f wi;
+      Color value;
+      float pdf = 0;
+      REQUIRE(big.sampleDirection(u, wi, value, pdf));
+      CHECK(std::abs(length(wi) - 1) < 1e-5f);
+      CHECK(isFinite(value));
+      CHECK(pdf > 0);
+    }
+  }
 }
