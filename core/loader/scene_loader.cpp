@@ -1,5 +1,6 @@
 #include "core/loader/scene_loader.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -109,6 +110,18 @@ void buildPasses(const Params& root, RenderScene& scene, BuildContext& context) 
   }
 }
 
+// What the film takes while it renders and is written: its sums (Film: 44 bytes a pixel, 72
+// with the variance), the resolved float channels, and the writer's copy of them.
+void reserveFilm(const Params& p, const FilmSettings& film, BuildContext& context) {
+  bool variance = std::find(film.aovs.begin(), film.aovs.end(), "variance") != film.aovs.end();
+  uint64_t channels = 4;
+  for (const std::string& aov : film.aovs) channels += aov == "depth" ? 1 : 3;
+  uint64_t perPixel = (variance ? 72 : 44) + 2 * channels * sizeof(float);
+  context.reserveMemory(p, "", saturatingMul(uint64_t(film.width) * uint64_t(film.height), perPixel),
+                        "the film (" + std::to_string(film.width) + " x " + std::to_string(film.height) +
+                            ", " + std::to_string(channels) + " channels)");
+}
+
 void readFilm(const Params& p, FilmSettings& film) {
   film.width = p.integer("width", 512, 1);
   film.height = p.integer("height", 512, 1);
@@ -174,6 +187,9 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
   timer.end("plugins");
 
   if (root.has("film")) readFilm(root.object("film"), scene.film);
+  Json noFilm = Json::object();
+  reserveFilm(root.has("film") ? root.object("film") : Params(noFilm, scene.name, "film"), scene.film,
+              context);
   scene.background = root.color("background", Color(0.f));
 
   Json defaultIntegrator = Json::object({{"type", "whitted"}});
@@ -405,22 +421,22 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
 
 std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
                                            const std::filesystem::path& baseDir,
-                                           const std::vector<std::string>& overrides) {
+                                           const std::vector<std::string>& overrides, uint64_t maxMemory) {
   auto scene = std::make_unique<RenderScene>();
   scene->name = name;
   PhaseTimer timer(*scene);
   for (const std::string& o : overrides) applyOverride(json, o);
   scene->json = json;
   scene->hash = fnv1a(json.dump());
-  BuildContext context(name, baseDir);
+  BuildContext context(name, baseDir, maxMemory);
   build(scene->json, *scene, context, timer);
   analyseEffects(*scene, *scene->integrator);
   timer.end("analyse");
   return scene;
 }
 
-std::unique_ptr<RenderScene> loadSceneFile(const std::string& path,
-                                           const std::vector<std::string>& overrides) {
+std::unique_ptr<RenderScene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides,
+                                           uint64_t maxMemory) {
   auto start = Clock::now();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open scene file");
@@ -429,7 +445,7 @@ std::unique_ptr<RenderScene> loadSceneFile(const std::string& path,
   auto json = parseJsonText(buffer.str(), path);
   double parseSeconds = std::chrono::duration<double>(Clock::now() - start).count();
   std::filesystem::path base = std::filesystem::absolute(path).parent_path();
-  auto scene = loadSceneJson(std::move(json), path, base, overrides);
+  auto scene = loadSceneJson(std::move(json), path, base, overrides, maxMemory);
   scene->phaseSeconds["parse"] += parseSeconds;
   scene->phaseOrder.insert(scene->phaseOrder.begin(), "parse");
   return scene;

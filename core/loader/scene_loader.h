@@ -17,12 +17,17 @@ namespace lancer {
 constexpr int kSceneFormatVersion = 1;
 
 // overrides: "film.width=256", "objects[1].radius=0.5" (the value is JSON, or a bare string).
+// maxMemory: the bytes the scene may take (the film, meshes, subdivisions; 0: 80% of
+// MemTotal, core/plugin/memory_budget.h); a scene that would need more fails while it is
+// built, before the allocation, naming the JSON path of what does not fit.
 std::unique_ptr<RenderScene> loadSceneFile(const std::string& path,
-                                           const std::vector<std::string>& overrides = {});
+                                           const std::vector<std::string>& overrides = {},
+                                           uint64_t maxMemory = 0);
 // A scene given as JSON (from Python): paths inside are relative to baseDir; messages name `name`.
 std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
                                            const std::filesystem::path& baseDir,
-                                           const std::vector<std::string>& overrides = {});
+                                           const std::vector<std::string>& overrides = {},
+                                           uint64_t maxMemory = 0);
 
 // Parses JSON text; syntax errors read "NAME:LINE: message".
 nlohmann::ordered_json parseJsonText(const std::string& text, const std::string& name);

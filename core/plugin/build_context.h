@@ -13,6 +13,7 @@
 
 #include "core/math/vec.h"
 #include "core/params/params.h"
+#include "core/plugin/memory_budget.h"
 #include "core/plugin/plugin_loader.h"
 #include "core/plugin/registry.h"
 
@@ -33,8 +34,9 @@ struct EmitterObject {
 
 class BuildContext {
  public:
-  BuildContext(std::string sceneName, std::filesystem::path baseDir)
-      : sceneName_(std::move(sceneName)), baseDir_(std::move(baseDir)) {}
+  // memoryLimit: bytes the scene may take (0: defaultMemoryLimit()).
+  BuildContext(std::string sceneName, std::filesystem::path baseDir, uint64_t memoryLimit = 0)
+      : sceneName_(std::move(sceneName)), baseDir_(std::move(baseDir)), memory_(memoryLimit) {}
 
   const std::string& sceneName() const { return sceneName_; }
   // The file named by params[key], relative to the scene; an Error if it does not exist.
@@ -67,6 +69,15 @@ class BuildContext {
     params.finish();
     return object;
   }
+
+  // Reserves `bytes` of the scene's memory budget for `what` before a factory allocates
+  // it; an Error at params' key ("" for the object itself) when it would not fit
+  // (core/plugin/memory_budget.h). Every plugin that builds something large asks here,
+  // so one limit covers the film, meshes, subdivisions and grids together.
+  void reserveMemory(const Params& params, const std::string& key, uint64_t bytes, const std::string& what) {
+    memory_.reserve(bytes, what, params, key);
+  }
+  const MemoryBudget& memory() const { return memory_; }
 
   void setTexture(const std::string& name, const Texture* texture) { textures_[name] = texture; }
   const Texture* texture(const Params& params, const std::string& key, const std::string& name) const;
@@ -105,6 +116,7 @@ class BuildContext {
   std::map<std::string, const Texture*> textures_;
   std::map<std::string, Prototype*> prototypes_;
   int frame_ = 0;
+  MemoryBudget memory_;
   std::vector<EmitterObject> emitters_;
   std::vector<std::string> notes_;
   std::map<std::string, std::set<std::string>> pluginTypes_;

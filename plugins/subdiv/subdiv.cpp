@@ -147,13 +147,33 @@ std::unique_ptr<Shape> makeSubdiv(const Params& params, BuildContext& context) {
       int level = params.integer("level", 3, 0);
       if (level > 8) params.fail("level", "expected at most 8, got " + std::to_string(level));
       bool limit = params.boolean("limit", true);
+      // Each level makes every face four (an n-gon n quads at the first level): the
+      // refined quads, about as many vertices, two triangles each. OpenSubdiv keeps every
+      // level's topology (about 160 bytes a last-level quad with the levels before it) and
+      // the refinement works on double points (five arrays of 24 bytes a vertex).
+      uint64_t quads = 0;
+      for (int n : mesh.faceSizes) quads += uint64_t(level == 0 ? 1 : n);
+      for (int l = 1; l < level; ++l) quads = saturatingMul(quads, 4);
+      uint64_t triangles = level == 0 ? uint64_t(mesh.faceIndices.size() - 2 * mesh.faceSizes.size())
+                                      : saturatingMul(quads, 2);
+      context.reserveMemory(
+          params, "level",
+          saturatingAdd(triangleMeshBytes(quads, triangles), saturatingMul(quads, 160 + 5 * 24)),
+          "subdivision level " + std::to_string(level) + " (" + std::to_string(quads) + " quads)");
       data = subdiv::refineUniform(mesh, level, limit, &stats);
       what = "uniform level " + std::to_string(level) + (limit ? " at the limit" : "") + ", " +
              std::to_string(stats.vertices) + " vertices, " + std::to_string(stats.faces) + " faces";
     } else {
       double rate = params.positive("tessellation_rate", 8.0);
       int maxRate = params.integer("max_edge_rate", 64, 1);
-      data = subdiv::tessellateAdaptive(mesh, rate, maxRate, &stats);
+      // The Bfr evaluation keeps a position and two derivatives in double (72 bytes) a point.
+      data =
+          subdiv::tessellateAdaptive(mesh, rate, maxRate, &stats, [&](uint64_t vertices, uint64_t triangles) {
+            context.reserveMemory(
+                params, "",
+                saturatingAdd(triangleMeshBytes(vertices, triangles), saturatingMul(vertices, 72)),
+                "the adaptive tessellation (up to " + std::to_string(triangles) + " triangles)");
+          });
       what = "adaptive, edge rates " + std::to_string(stats.minRate) + ".." + std::to_string(stats.maxRate) + ", " +
              std::to_string(stats.vertices) + " vertices";
     }

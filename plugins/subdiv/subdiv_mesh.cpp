@@ -8,7 +8,9 @@
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 
@@ -157,7 +159,8 @@ MeshData refineUniform(const ControlMesh& mesh, int level, bool limit, Stats* st
   return out;
 }
 
-MeshData tessellateAdaptive(const ControlMesh& mesh, double rate, int maxRate, Stats* stats) {
+MeshData tessellateAdaptive(const ControlMesh& mesh, double rate, int maxRate, Stats* stats,
+                            const Reserve& reserve) {
   auto refiner = createRefiner(mesh);
   const Far::TopologyLevel& base = refiner->GetLevel(0);
 
@@ -177,6 +180,21 @@ MeshData tessellateAdaptive(const ControlMesh& mesh, double rate, int maxRate, S
     edgeRate[e] = int(std::clamp(r, 1.0, double(maxRate)));
     lo = std::min(lo, edgeRate[e]);
     hi = std::max(hi, edgeRate[e]);
+  }
+
+  if (reserve) {
+    // A face tessellated at its highest edge rate r: r^2 triangles for a triangle, 2 r^2 for
+    // a quad, n sub-quads of rate ceil(r / 2) for an n-gon. Saturating: rates up to 2^31.
+    uint64_t triangles = 0;
+    for (int f = 0; f < base.GetNumFaces(); ++f) {
+      Far::ConstIndexArray fe = base.GetFaceEdges(f);
+      uint64_t r = 1;
+      for (int k = 0; k < fe.size(); ++k) r = std::max<uint64_t>(r, uint64_t(edgeRate[fe[k]]));
+      uint64_t n = uint64_t(fe.size());
+      uint64_t face = n == 3 ? r * r : (n == 4 ? 2 * r * r : n * 2 * ((r + 1) / 2) * ((r + 1) / 2));
+      triangles = triangles > UINT64_MAX - face ? UINT64_MAX : triangles + face;
+    }
+    reserve(triangles / 2 + uint64_t(base.GetNumVertices()), triangles);
   }
 
   Bfr::RefinerSurfaceFactory<> factory(*refiner);

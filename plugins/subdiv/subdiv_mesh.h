@@ -3,6 +3,8 @@
 // the limit surface), and adaptive tessellation of the limit surface face by face (Bfr),
 // with one tessellation rate per edge so that the faces on both sides agree (no cracks).
 #pragma once
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,7 +39,11 @@ MeshData refineUniform(const ControlMesh& mesh, int level, bool limit, Stats* st
 // clamp(round(rate * length / mean edge length), 1, maxRate), used by both its faces;
 // points on shared vertices and edges are evaluated once and shared, so the mesh is
 // watertight wherever the control mesh is closed.
-MeshData tessellateAdaptive(const ControlMesh& mesh, double rate, int maxRate, Stats* stats);
+// reserve(vertices, triangles) is called with an upper bound of the output's size once the
+// edge rates are known, before any point is evaluated (the memory budget's check).
+using Reserve = std::function<void(uint64_t vertices, uint64_t triangles)>;
+MeshData tessellateAdaptive(const ControlMesh& mesh, double rate, int maxRate, Stats* stats,
+                            const Reserve& reserve = {});
 
 // Checks a crease names an edge of the mesh: returns false if not.
 bool hasEdge(const ControlMesh& mesh, int v0, int v1);
