@@ -4,13 +4,20 @@
 //   1,4,16,64] [--max-depth 2,3,5,8]
 //        [--min-contribution 0,0.01,0.1] [--integrators whitted,path] [--reference-spp N]
 //        [--reference-max-depth N] [--scale F] [--threads N] [--set KEY=VALUE ...]
-// Exit codes: 0 success, 1 error (one line on stderr), 130 interrupted (SIGINT).
+// Exit codes: 0 success (and --help), 1 error (one line on stderr, command-line errors
+// included), 128 + N when `render` is stopped by signal N: 130 SIGINT, 143 SIGTERM,
+// 129 SIGHUP (no output file is left).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cerrno>
+#include <climits>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -20,26 +27,40 @@
 #include "core/cli/progress.h"
 #include "core/error.h"
 #include "core/loader/scene_loader.h"
+#include "core/plugin/memory_budget.h"
 #include "core/render/output.h"
+#include "core/render/renderer.h"
 #include "core/render/report.h"
 
 namespace {
 
 lancer::RenderControl* g_control = nullptr;
-std::atomic<bool> g_interrupted{false};
+// The signal that stopped the render (0: none). Only an atomic store happens in the handler.
+std::atomic<int> g_signal{0};
 
-void onInterrupt(int) {
-  g_interrupted = true;
+void onSignal(int signal) {
+  g_signal = signal;
   if (g_control) g_control->cancel = true;
 }
 
+// Removes what writeOutputs wrote when a signal came while it was writing: each file is
+// renamed into place whole, so the only way to leave "no file" is to take them back.
+void removeOutputs(const lancer::OutputPaths& paths) {
+  std::error_code ignored;
+  std::filesystem::remove(paths.image, ignored);
+  if (!paths.preview.empty()) std::filesystem::remove(paths.preview, ignored);
+  std::filesystem::remove(paths.report.empty() ? lancer::defaultReportPath(paths.image) : paths.report,
+                          ignored);
+}
+
 int renderCommand(const std::string& scenePath, const lancer::OutputPaths& paths, int spp, int threads,
-                  const std::vector<std::string>& overrides) {
-  auto scene = lancer::loadSceneFile(scenePath, overrides);
+                  const std::vector<std::string>& overrides, uint64_t maxMemory) {
+  auto scene = lancer::loadSceneFile(scenePath, overrides, maxMemory);
   lancer::checkOutputPaths(paths);  // before the render, not after it
-  if (g_interrupted) throw lancer::Cancelled();
+  if (g_signal) throw lancer::Cancelled();
   lancer::RenderControl control;
   g_control = &control;
+  if (g_signal) control.cancel = true;  // came between the test above and this line
   lancer::RenderOptions options{spp, threads};
   int effectiveSpp = spp > 0 ? spp : scene->film.spp;
 
@@ -69,7 +90,12 @@ int renderCommand(const std::string& scenePath, const lancer::OutputPaths& paths
   g_control = nullptr;
   if (failure) std::rethrow_exception(failure);
 
+  if (g_signal) throw lancer::Cancelled();  // came after the last tile
   lancer::writeOutputs(*scene, *result, paths);
+  if (g_signal) {
+    removeOutputs(paths);
+    throw lancer::Cancelled();
+  }
   const lancer::RayCounters& rays = result->rays;
   uint64_t total =
       rays.camera + rays.shadow + rays.reflection + rays.refraction + rays.transparency + rays.medium;
@@ -101,6 +127,45 @@ std::vector<T> parseList(const std::string& text, const char* option) {
   return out;
 }
 
+// Integer options: CLI11's own range checks print the range as 0.000000 to 1.797e308 in
+// full, and its conversion error does not say what was expected. This validator parses
+// the text itself (as long long, so 10^10 and -1 are compared, not wrapped) and gives
+// "expected ..., got 'TEXT'".
+CLI::Validator integerIn(long long lo, long long hi, const std::string& expected) {
+  return CLI::Validator(
+      [lo, hi, expected](std::string& text) -> std::string {
+        errno = 0;
+        char* end = nullptr;
+        long long v = std::strtoll(text.c_str(), &end, 10);
+        if (text.empty() || *end != '\0' || errno == ERANGE || v < lo || v > hi)
+          return "expected " + expected + ", got '" + text + "'";
+        return "";
+      },
+      "");  // no description: CLI11 would print the option's type as INT:INT
+}
+
+// Floating-point options (--scale), with the same form of message.
+CLI::Validator positiveNumber() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || v <= 0)
+          return "expected a positive number, got '" + text + "'";
+        return "";
+      },
+      "");
+}
+
+// CLI11's messages become lancer's one-line form: "lancer: --spp: expected ..., got '0'".
+std::string parseErrorLine(const CLI::ParseError& e) {
+  std::string text = e.what();
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -109,6 +174,13 @@ int main(int argc, char** argv) {
   std::string scenePath;
   lancer::OutputPaths paths;
   int spp = 0, threads = 0, frame = 0;
+  uint64_t maxMemory = 0;  // 0: 80% of MemTotal
+  std::string maxMemoryText;
+  const CLI::Validator positive = integerIn(1, INT_MAX, "a positive integer");
+  const CLI::Validator nonNegative = integerIn(0, INT_MAX, "a non-negative integer");
+  const CLI::Validator threadCount =
+      integerIn(0, lancer::kMaxThreads, "0 (every core) to " + std::to_string(lancer::kMaxThreads));
+  const char* maxMemoryHelp = "memory the scene may take, e.g. 8G (K, M, G, T; default 80% of MemTotal)";
   std::vector<std::string> overrides;
   // --frame N is --set frame=N (after the other --set, so it wins).
   std::vector<CLI::Option*> frameOptions;
@@ -119,15 +191,17 @@ int main(int argc, char** argv) {
   render->add_option("-o,--output", paths.image, "output image: .exr (all channels) or .png/.jpg")->required();
   render->add_option("--preview", paths.preview, "also write a display preview (.png/.jpg)");
   render->add_option("--report", paths.report, "report path (default: OUTPUT with .report.json)");
-  render->add_option("--spp", spp, "samples per pixel (overrides film.spp)")->check(CLI::PositiveNumber);
-  render->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  render->add_option("--spp", spp, "samples per pixel (overrides film.spp)")->check(positive);
+  render->add_option("--threads", threads, "worker threads (default: all cores)")->check(threadCount);
+  render->add_option("--max-memory", maxMemoryText, maxMemoryHelp);
   render->add_option("--set", overrides, "override a scene value, e.g. film.width=256");
-  frameOptions.push_back(render->add_option("--frame", frame, frameHelp)->check(CLI::NonNegativeNumber));
+  frameOptions.push_back(render->add_option("--frame", frame, frameHelp)->check(nonNegative));
 
   auto* info = app.add_subcommand("info", "print the scene analysis and report without rendering");
   info->add_option("scene", scenePath, "scene file (JSON)")->required();
   info->add_option("--set", overrides, "override a scene value, e.g. film.width=256");
-  frameOptions.push_back(info->add_option("--frame", frame, frameHelp)->check(CLI::NonNegativeNumber));
+  info->add_option("--max-memory", maxMemoryText, maxMemoryHelp);
+  frameOptions.push_back(info->add_option("--frame", frame, frameHelp)->check(nonNegative));
 
   auto* bench = app.add_subcommand("bench", "benchmarks");
   bench->require_subcommand(1);
@@ -140,17 +214,29 @@ int main(int argc, char** argv) {
   accuracy->add_option("--max-depth", depthList, "max_depth values to sweep");
   accuracy->add_option("--min-contribution", mcList, "min_contribution values to sweep");
   accuracy->add_option("--integrators", integratorList, "integrators to sweep");
-  accuracy->add_option("--reference-spp", sweep.referenceSpp, "spp of the converged reference (path)")->check(CLI::PositiveNumber);
-  accuracy->add_option("--reference-max-depth", sweep.referenceMaxDepth, "max_depth of the reference")->check(CLI::PositiveNumber);
-  accuracy->add_option("--scale", sweep.scale, "film resolution factor")->check(CLI::PositiveNumber);
-  accuracy->add_option("--threads", sweep.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  accuracy->add_option("--reference-spp", sweep.referenceSpp, "spp of the converged reference (path)")
+      ->check(positive);
+  accuracy->add_option("--reference-max-depth", sweep.referenceMaxDepth, "max_depth of the reference")
+      ->check(positive);
+  accuracy->add_option("--scale", sweep.scale, "film resolution factor")->check(positiveNumber());
+  accuracy->add_option("--threads", sweep.threads, "worker threads (default: all cores)")->check(threadCount);
   accuracy->add_option("--set", sweep.overrides, "override a scene value, e.g. film.width=256");
-  frameOptions.push_back(accuracy->add_option("--frame", frame, frameHelp)->check(CLI::NonNegativeNumber));
+  frameOptions.push_back(accuracy->add_option("--frame", frame, frameHelp)->check(nonNegative));
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::fprintf(stderr, "lancer: %s\n", parseErrorLine(e).c_str());
+    return 1;
+  }
+  if (!maxMemoryText.empty()) {
+    try {
+      maxMemory = lancer::parseMemorySize(maxMemoryText);
+    } catch (const lancer::Error& e) {
+      std::fprintf(stderr, "lancer: --max-memory: %s\n", e.what());
+      return 1;
+    }
   }
 
   for (CLI::Option* option : frameOptions)
@@ -159,13 +245,18 @@ int main(int argc, char** argv) {
       sweep.overrides.push_back("frame=" + std::to_string(frame));
     }
 
-  struct sigaction action {};
-  action.sa_handler = onInterrupt;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  // Only `render` catches the signals: it stops its tiles or pass and cleans up. `info`
+  // writes nothing and `bench` does not poll a cancel flag, so both keep the default
+  // action (ended by the signal, which the shell reports as 128 + N as well).
+  if (*render) {
+    struct sigaction action {};
+    action.sa_handler = onSignal;
+    sigemptyset(&action.sa_mask);
+    for (int signal : {SIGINT, SIGTERM, SIGHUP}) sigaction(signal, &action, nullptr);
+  }
 
   try {
-    if (*render) return renderCommand(scenePath, paths, spp, threads, overrides);
+    if (*render) return renderCommand(scenePath, paths, spp, threads, overrides, maxMemory);
     if (*bench) {
       sweep.spp = parseList<int>(sppList, "--spp");
       sweep.maxDepth = parseList<int>(depthList, "--max-depth");
@@ -184,12 +275,17 @@ int main(int argc, char** argv) {
       std::printf("%s\n%s\n%s\n", result.csvPath.c_str(), result.markdownPath.c_str(), result.plotPath.c_str());
       return 0;
     }
-    auto scene = lancer::loadSceneFile(scenePath, overrides);
+    auto scene = lancer::loadSceneFile(scenePath, overrides, maxMemory);
     std::cout << lancer::sceneReport(*scene).dump(2) << std::endl;
     return 0;
   } catch (const lancer::Cancelled&) {
-    std::fprintf(stderr, "lancer: interrupted; no output written\n");
-    return 130;
+    int signal = g_signal ? g_signal.load() : SIGINT;
+    if (signal == SIGINT)
+      std::fprintf(stderr, "lancer: interrupted; no output written\n");
+    else
+      std::fprintf(stderr, "lancer: interrupted by %s; no output written\n",
+                   signal == SIGTERM ? "SIGTERM" : "SIGHUP");
+    return 128 + signal;
   } catch (const lancer::Error& e) {
     std::fprintf(stderr, "lancer: %s\n", e.what());
     return 1;

@@ -1,5 +1,10 @@
 #include "core/render/output.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
 
@@ -43,8 +48,38 @@ void checkOutputPaths(const OutputPaths& paths) {
   checkFile(paths.report.empty() ? defaultReportPath(paths.image) : paths.report);
 }
 
+namespace {
+
+// An exclusive flock on the image's folder for as long as one render writes its files.
+// Each file is renamed into place whole, but two renders writing one path at once (two
+// processes, or Python threads) could still leave the image of one beside the report of
+// the other; under the lock the last render's files are all that remain. flock on the
+// folder itself creates no lock file, and locks of separate open()s exclude each other
+// even within one process. Best effort: a folder that cannot be locked is written anyway.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& file) {
+    std::filesystem::path dir = std::filesystem::path(file).parent_path();
+    fd_ = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd_ >= 0)
+      while (::flock(fd_, LOCK_EX) != 0 && errno == EINTR) {
+      }
+  }
+  ~FolderLock() {
+    if (fd_ >= 0) ::close(fd_);  // closing releases the lock
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace
+
 double writeOutputs(const Scene& scene, const RenderResult& result, const OutputPaths& paths) {
   checkOutputPaths(paths);
+  FolderLock lock(paths.image);
   auto start = std::chrono::steady_clock::now();
   ImageChannels image = filmImage(scene, result);
   if (isPreviewExtension(paths.image)) writePreview(image, paths.image, scene.film.view);

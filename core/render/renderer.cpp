@@ -38,7 +38,11 @@ void keepFinite(CameraSample& cs, RayCounters& counters) {
 }  // namespace
 
 int resolveThreadCount(int requested) {
-  return requested > 0 ? requested : tbb::info::default_concurrency();
+  // The front ends check first with their own option names; this is the core's guard.
+  if (requested < 0 || requested > kMaxThreads)
+    throw Error("threads: expected 0 (every core) to " + std::to_string(kMaxThreads) + ", got " +
+                std::to_string(requested));
+  return requested > 0 ? requested : std::min(kMaxThreads, tbb::info::default_concurrency());
 }
 
 RenderResult render(const RenderScene& scene, const RenderOptions& options, RenderControl& control) {

@@ -49,7 +49,13 @@ struct RenderResult {
 // control.cancel is set during a pass or the tiles.
 RenderResult render(const RenderScene& scene, const RenderOptions& options, RenderControl& control);
 
-// Number of threads a render with `requested` threads (0: all) uses.
+// The most threads a render takes (--threads, render(threads=)): far above the cores of
+// any machine lancer runs on, and a bound below which TBB's arena and global_control are
+// safe (a request of 10^9 threads made them crash).
+constexpr int kMaxThreads = 1024;
+
+// Number of threads a render with `requested` threads (0: all) uses; an Error beyond
+// kMaxThreads or below 0.
 int resolveThreadCount(int requested);
 
 }  // namespace lancer

@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -86,7 +87,12 @@ nlohmann::ordered_json renderReport(const Scene& scene, const RenderResult& resu
 
 void writeJsonFile(const nlohmann::ordered_json& json, const std::string& path) {
   std::filesystem::path target(path);
-  std::filesystem::path temp = target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(getpid()));
+  // PID plus a counter, as the images' temporaries (core/image/image_io.cpp): two renders of
+  // one process (Python threads) writing the same report must not share a temporary.
+  static std::atomic<unsigned> counter{0};
+  std::filesystem::path temp =
+      target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(getpid()) + "-" +
+                              std::to_string(counter++));
   {
     std::ofstream out(temp);
     if (!out) throw Error(path + ": cannot write the report");

@@ -187,21 +187,62 @@ def test_missing_scene_file(lancer_cli, out_dir):
     assert (r.returncode, r.stderr, r.stdout) == (1, "lancer: nothere.json: cannot open scene file\n", "")
 
 
-@pytest.mark.parametrize("args", [
-    ["render", str(WHITTED), "-o", "X.exr", "--bogus"],
-    ["render", str(WHITTED)],                       # no -o
-    ["render", str(WHITTED), "-o", "X.exr", "--spp", "0"],
-    ["frobnicate", str(WHITTED)],
-    [],
+@pytest.mark.parametrize("args, message", [
+    (["render", str(WHITTED), "-o", "X.exr", "--bogus"], "The following argument was not expected: --bogus"),
+    (["render", str(WHITTED)], "--output is required"),
+    (["render", str(WHITTED), "-o", "X.exr", "--spp", "0"], "--spp: expected a positive integer, got '0'"),
+    (["render", str(WHITTED), "-o", "X.exr", "--spp", "2.5"], "--spp: expected a positive integer, got '2.5'"),
+    (["render", str(WHITTED), "-o", "X.exr", "--spp"], "--spp: 1 required INT missing"),
+    (["render", str(WHITTED), "-o", "X.exr", "--threads", "1000000000"],
+     "--threads: expected 0 (every core) to 1024, got '1000000000'"),
+    (["render", str(WHITTED), "-o", "X.exr", "--threads", "99999999999999999999"],
+     "--threads: expected 0 (every core) to 1024, got '99999999999999999999'"),
+    (["render", str(WHITTED), "-o", "X.exr", "--threads", "-1"],
+     "--threads: expected 0 (every core) to 1024, got '-1'"),
+    (["render", str(WHITTED), "-o", "X.exr", "--threads", "two"],
+     "--threads: expected 0 (every core) to 1024, got 'two'"),
+    (["render", str(WHITTED), "-o", "X.exr", "--frame", "-3"], "--frame: expected a non-negative integer, got '-3'"),
+    (["info", str(WHITTED), "--frame", "x"], "--frame: expected a non-negative integer, got 'x'"),
+    (["bench", "accuracy", str(WHITTED), "--threads", "5000"],
+     "--threads: expected 0 (every core) to 1024, got '5000'"),
+    (["bench", "accuracy", str(WHITTED), "--scale", "0"], "--scale: expected a positive number, got '0'"),
+    (["render", str(WHITTED), "-o", "X.exr", "--max-memory", "lots"],
+     "--max-memory: expected a memory size such as 512M, 8G or 1T, got 'lots'"),
+    (["render", str(WHITTED), "-o", "X.exr", "--max-memory", "0"],
+     "--max-memory: expected a memory size such as 512M, 8G or 1T, got '0'"),
+    (["info", str(WHITTED), "--max-memory", "8Q"],
+     "--max-memory: expected a memory size such as 512M, 8G or 1T, got '8Q'"),
+    (["frobnicate", str(WHITTED)], "A subcommand is required"),
+    ([], "A subcommand is required"),
 ])
-def test_bad_command_line(lancer_cli, out_dir, args):
+def test_bad_command_line(lancer_cli, out_dir, args, message):
+    """Every command-line error exits 1 with one line, as scene errors do (CLI11's own
+    exit codes 104-114 and its second line 'Run with --help' are gone)."""
     r = run(lancer_cli, *args, cwd=out_dir)
-    assert r.returncode != 0
-    assert r.stderr.strip()
+    assert (r.returncode, r.stderr, r.stdout) == (1, "lancer: " + message + "\n", "")
     assert list(out_dir.iterdir()) == []
 
 
-def test_sigint_stops_render_without_output(lancer_cli, out_dir):
+def test_help_still_exits_0(lancer_cli, out_dir):
+    r = run(lancer_cli, "render", "--help", cwd=out_dir)
+    assert r.returncode == 0, r.stderr
+    assert "--max-memory" in r.stdout and "--threads" in r.stdout
+    assert run(lancer_cli, "--help", cwd=out_dir).returncode == 0
+
+
+def test_threads_at_the_bound_renders(lancer_cli, out_dir):
+    # Control for the refusals above: the bound itself is accepted (and does not crash TBB).
+    r = run(lancer_cli, "render", str(WHITTED), "-o", str(out_dir / "X.exr"), *SMALL, "--threads", "1024")
+    assert r.returncode == 0, r.stderr
+    assert (out_dir / "X.exr").is_file()
+
+
+@pytest.mark.parametrize("sig, code, line", [
+    (signal.SIGINT, 130, "lancer: interrupted; no output written"),
+    (signal.SIGTERM, 143, "lancer: interrupted by SIGTERM; no output written"),
+    (signal.SIGHUP, 129, "lancer: interrupted by SIGHUP; no output written"),
+])
+def test_signal_stops_render_without_output(lancer_cli, out_dir, sig, code, line):
     # stderr on a terminal, so that the progress bar shows when the render is running:
     # a fixed sleep would race with a slow start on a loaded machine.
     master, slave = pty.openpty()
@@ -217,7 +258,7 @@ def test_sigint_stops_render_without_output(lancer_cli, out_dir):
             assert time.monotonic() < deadline, seen
             if select.select([master], [], [], 0.1)[0]:
                 seen += os.read(master, 4096)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         sent = time.monotonic()
         proc.wait(timeout=5)
         elapsed = time.monotonic() - sent
@@ -227,10 +268,28 @@ def test_sigint_stops_render_without_output(lancer_cli, out_dir):
             proc.kill()
             proc.wait()
         os.close(master)
-    assert proc.returncode == 130, seen
+    assert proc.returncode == code, seen
     assert elapsed < 1.0, f"took {elapsed:.2f} s to stop"
-    assert seen.decode().replace("\r", "\n").strip().splitlines()[-1] == "lancer: interrupted; no output written"
+    assert seen.decode().replace("\r", "\n").strip().splitlines()[-1] == line
     assert list(out_dir.iterdir()) == []  # no image, preview, report or temporary
+
+
+def test_concurrent_renders_to_one_path(lancer_cli, out_dir):
+    """Two renders of different sizes to the same path at once: both succeed, and what is
+    left is one complete image and the report of that same render (no temporary)."""
+    procs = [subprocess.Popen([str(lancer_cli), "render", str(WHITTED), "-o", str(out_dir / "X.exr"), "--spp", "1",
+                               "--threads", "1", "--set", f"film.width={w}", "--set", "film.height=36"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for w in (48, 50)]
+    for p in procs:
+        _, err = p.communicate(timeout=60)
+        assert p.returncode == 0, err
+    assert sorted(p.name for p in out_dir.iterdir()) == ["X.exr", "X.report.json"]
+    width = lancer.read_image(out_dir / "X.exr").shape[1]
+    assert width in (48, 50)
+    report = json.loads((out_dir / "X.report.json").read_text())
+    assert report["outputs"]["image"] == str(out_dir / "X.exr")
+    assert report["settings"]["width"] == width  # the image's own report
 
 
 def python_env(build_dir):

@@ -105,7 +105,13 @@ def test_info_runs_no_pass(lancer_cli, env, tmp_path):
     assert cache_entries(env) == []
 
 
-def test_pass_shows_progress_and_sigint_stops_it_within_a_second_leaving_no_output(lancer_cli, env, tmp_path):
+@pytest.mark.parametrize("sig, code, line", [
+    (signal.SIGINT, 130, b"lancer: interrupted; no output written"),
+    (signal.SIGTERM, 143, b"lancer: interrupted by SIGTERM; no output written"),
+    (signal.SIGHUP, 129, b"lancer: interrupted by SIGHUP; no output written"),
+])
+def test_pass_shows_progress_and_a_signal_stops_it_within_a_second_leaving_no_output(lancer_cli, env, tmp_path,
+                                                                                     sig, code, line):
     path = write(tmp_path, scene(units=4000, unit_ms=5))  # 20 s of work
     out = tmp_path / "s.exr"
     master, slave = pty.openpty()  # stderr on a terminal: the progress bar is drawn
@@ -121,17 +127,17 @@ def test_pass_shows_progress_and_sigint_stops_it_within_a_second_leaving_no_outp
             if ready:
                 seen += os.read(master, 4096)
         sent = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        code = proc.wait(timeout=10)
+        proc.send_signal(sig)
+        returned = proc.wait(timeout=10)
         stopped = time.monotonic() - sent
     finally:
         if proc.poll() is None:
             proc.kill()
         seen += drain_pty(master)
         os.close(master)
-    assert code == 130
-    assert stopped < 1.0, f"SIGINT took {stopped:.2f} s to stop the pass"
-    assert b"interrupted; no output written" in seen
+    assert returned == code
+    assert stopped < 1.0, f"{sig.name} took {stopped:.2f} s to stop the pass"
+    assert line in seen
     assert not out.exists() and not (tmp_path / "s.report.json").exists()
     assert cache_entries(env) == []  # a cancelled pass is not cached
 
