@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/image/image_io.h"
 #include "core/loader/scene_loader.h"
+#include "core/plugin/memory_budget.h"
 #include "core/render/output.h"
 #include "core/render/renderer.h"
 #include "core/render/report.h"
@@ -30,6 +31,9 @@ struct PyScene {
 };
 
 py::dict renderScene(PyScene& self, int spp, int threads, py::object progress) {
+  // lancer/__init__.py checks first with Python's types; this guards _lancer itself.
+  if (spp < 0) throw Error("render: spp: expected a positive integer, got " + std::to_string(spp));
+  resolveThreadCount(threads);  // an Error beyond kMaxThreads or below 0
   RenderControl control;
   RenderOptions options{spp, threads};
   std::exception_ptr failure;
@@ -101,32 +105,44 @@ PYBIND11_MODULE(_lancer, m) {
   py::register_exception<Error>(m, "LancerError", PyExc_ValueError);
 
   py::class_<PyScene>(m, "Scene")
-      .def("render", &renderScene, py::arg("spp") = 0, py::arg("threads") = 0, py::arg("progress") = py::none())
+      .def("render", &renderScene, py::arg("spp") = 0, py::arg("threads") = 0,
+           py::arg("progress") = py::none())
       .def("info", [](const PyScene& s) { return sceneReport(*s.scene).dump(); })
-      .def("write", [](const PyScene& s, const std::string& image, const std::string& preview) {
-        if (!s.last) throw Error("write: nothing rendered yet");
-        writeOutputs(*s.scene, *s.last, OutputPaths{image, preview, ""});
-      }, py::arg("path"), py::arg("preview") = "")
+      .def(
+          "write",
+          [](const PyScene& s, const std::string& image, const std::string& preview) {
+            if (!s.last) throw Error("write: nothing rendered yet");
+            // Writing a large EXR takes a while: other Python threads run meanwhile (and may
+            // write the same path: the temporaries are unique, the last rename wins).
+            std::shared_ptr<RenderScene> scene = s.scene;
+            std::shared_ptr<RenderResult> last = s.last;
+            py::gil_scoped_release release;
+            writeOutputs(*scene, *last, OutputPaths{image, preview, ""});
+          },
+          py::arg("path"), py::arg("preview") = "")
       .def_property_readonly("width", [](const PyScene& s) { return s.scene->film.width; })
       .def_property_readonly("height", [](const PyScene& s) { return s.scene->film.height; })
       .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; });
 
+  m.attr("max_threads") = kMaxThreads;
+  m.def("parse_memory_size", &parseMemorySize, py::arg("text"));
+  m.def("default_memory_limit", &defaultMemoryLimit);
   m.def(
       "load_file",
-      [](const std::string& path, const std::vector<std::string>& overrides) {
-        return PyScene{std::shared_ptr<RenderScene>(loadSceneFile(path, overrides)), nullptr};
+      [](const std::string& path, const std::vector<std::string>& overrides, uint64_t maxMemory) {
+        return PyScene{std::shared_ptr<RenderScene>(loadSceneFile(path, overrides, maxMemory)), nullptr};
       },
-      py::arg("path"), py::arg("overrides") = std::vector<std::string>{});
+      py::arg("path"), py::arg("overrides") = std::vector<std::string>{}, py::arg("max_memory") = 0);
   m.def(
       "load_json",
       [](const std::string& text, const std::string& name, const std::string& baseDir,
-         const std::vector<std::string>& overrides) {
-        return PyScene{
-            std::shared_ptr<RenderScene>(loadSceneJson(parseJsonText(text, name), name, baseDir, overrides)),
-            nullptr};
+         const std::vector<std::string>& overrides, uint64_t maxMemory) {
+        return PyScene{std::shared_ptr<RenderScene>(
+                           loadSceneJson(parseJsonText(text, name), name, baseDir, overrides, maxMemory)),
+                       nullptr};
       },
       py::arg("text"), py::arg("name"), py::arg("base_dir"),
-      py::arg("overrides") = std::vector<std::string>{});
+      py::arg("overrides") = std::vector<std::string>{}, py::arg("max_memory") = 0);
   m.def("bench_accuracy", [](const std::string& path, const std::vector<std::string>& integrators,
                              const std::vector<int>& spp, const std::vector<int>& maxDepth,
                              const std::vector<double>& minContribution, int referenceSpp, int referenceMaxDepth,

@@ -39,6 +39,16 @@ class Image(np.ndarray):
         return super().__getitem__(key)
 
 
+MAX_THREADS = _lancer.max_threads
+
+
+def _integer(name, value, lo, hi, expected):
+    """value as an int in [lo, hi] (Python or numpy integers; not bools, not floats)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
+        raise LancerError(f"render: {name}: expected {expected}, got {value!r}")
+    return int(value)
+
+
 class Scene:
     """A loaded, built scene. render() may be called several times."""
 
@@ -58,10 +68,14 @@ class Scene:
         return json.loads(self._native.info())
 
     def render(self, spp=None, threads=None, progress=None):
-        """Renders and returns an Image. The GIL is released while rendering;
-        KeyboardInterrupt stops the render cleanly. progress(fraction) is called
-        from this thread about every 50 ms."""
-        out = self._native.render(spp=spp or 0, threads=threads or 0, progress=progress)
+        """Renders and returns an Image. spp: samples per pixel (None: the film's spp);
+        threads: worker threads, 1 to lancer.MAX_THREADS (None or 0: every core). The GIL
+        is released while rendering; KeyboardInterrupt stops the render cleanly.
+        progress(fraction) is called from this thread about every 50 ms."""
+        spp = 0 if spp is None else _integer("spp", spp, 1, 2 ** 31 - 1, "a positive integer")
+        threads = 0 if threads is None else _integer("threads", threads, 0, MAX_THREADS,
+                                                     f"0 (every core) to {MAX_THREADS}")
+        out = self._native.render(spp=spp, threads=threads, progress=progress)
         aovs = {k: np.asarray(v) for k, v in out.items() if k not in ("rgb", "report")}
         return Image(np.asarray(out["rgb"]), aovs, json.loads(out["report"]))
 
@@ -77,28 +91,112 @@ class Scene:
 # is then written back as NaN, Infinity or -Infinity.
 _MARKERS = {"NaN": "?NaN", "Infinity": "?Inf", "-Infinity": "?-Inf"}
 
+# Deeper nesting than any scene needs; the dict is walked with an explicit stack, so the
+# bound is the message's, not Python's recursion limit (10,000 levels raised RecursionError).
+MAX_DEPTH = 512
 
-def _replace_nonfinite(value, path, found):
-    """A copy of value with each non-finite float replaced by its marker; the JSON path
-    ("objects[0].radius") and the name of each are appended to found."""
-    if isinstance(value, float) and not math.isfinite(value):
+
+def _child_path(path, key):
+    if isinstance(key, int):
+        return f"{path}[{key}]"
+    return f"{path}.{key}" if path else key
+
+
+def _scalar_json(value, path, found, fail):
+    """The JSON text of a scalar, or None when value is a container. numpy scalars are
+    numbers; non-finite floats become markers (their path appended to found)."""
+    if value is None:
+        return "null"
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (int, np.integer)):
+        value = int(value)
+        if -(2 ** 63) <= value < 2 ** 64:
+            return str(value)
+        try:  # beyond 64 bits: the core reads it as a double, as it would from a file
+            value = float(value)
+        except OverflowError:
+            fail(path, "expected a finite number, got an integer too large for a double")
+    if isinstance(value, (float, np.floating)):
+        value = float(value)
+        if math.isfinite(value):
+            return repr(value)
         token = "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
         found.append((path or "(root)", token))
-        return [_MARKERS[token]]
-    if isinstance(value, dict):
-        return {k: _replace_nonfinite(v, f"{path}.{k}" if path else str(k), found) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_replace_nonfinite(v, f"{path}[{i}]", found) for i, v in enumerate(value)]
-    return value
+        return json.dumps([_MARKERS[token]])
+    if isinstance(value, (dict, list, tuple, np.ndarray)):
+        return None
+    fail(path, f"expected a JSON value (a dict, list, string, number, bool or None), got {type(value).__name__}")
 
 
-def _load_dict(scene, name, base, overrides):
-    found = []
-    text = json.dumps(_replace_nonfinite(scene, "", found), allow_nan=False)
+def _dict_to_json(scene, name):
+    """(JSON text of scene, [(path, token)] of its non-finite floats), walked without
+    recursion. Every value that JSON cannot hold is a LancerError naming its path:
+    non-string keys, sets, bytes and other objects, a circular reference, nesting beyond
+    MAX_DEPTH, an integer beyond a double. numpy arrays are lists."""
+    def fail(path, message):
+        raise LancerError(f"{name}: {path or '(root)'}: {message}")
+
+    out, found = [], []
+    on_path = set()  # ids of the containers from the root to here: a circular reference
+    stack = []       # (container id, iterator of (key, value), closing bracket, path)
+
+    def open_container(value, path):
+        """Writes value's opening bracket and pushes it; False when it was a scalar."""
+        if isinstance(value, np.ndarray):
+            value = value.tolist()  # nested lists of Python scalars (ndim <= 64)
+            if not isinstance(value, list):  # a 0-d array is a scalar
+                out.append(_scalar_json(value, path, found, fail))
+                return False
+        if len(stack) >= MAX_DEPTH:
+            fail(path, f"nested deeper than {MAX_DEPTH} levels")
+        if id(value) in on_path:
+            fail(path, "circular reference: the value contains itself")
+        on_path.add(id(value))
+        if isinstance(value, dict):
+            out.append("{")
+            stack.append((id(value), iter(value.items()), "}", path))
+        else:
+            out.append("[")
+            stack.append((id(value), enumerate(value), "]", path))
+        return True
+
+    open_container(scene, "")
+    first = True
+    while stack:
+        ident, items, closing, path = stack[-1]
+        entry = next(items, None)
+        if entry is None:
+            stack.pop()
+            on_path.discard(ident)
+            out.append(closing)
+            first = False
+            continue
+        key, value = entry
+        if not first:
+            out.append(",")
+        first = False
+        if closing == "}":
+            if not isinstance(key, str):
+                fail(path, f"expected string keys, got {key!r} ({type(key).__name__})")
+            out.append(json.dumps(key) + ":")
+        child = _child_path(path, key)
+        text = _scalar_json(value, child, found, fail)
+        if text is not None:
+            out.append(text)
+        else:
+            first = open_container(value, child)
+    return "".join(out), found
+
+
+def _load_dict(scene, name, base, overrides, max_memory):
+    text, found = _dict_to_json(scene, name)
     if not found:
-        return _lancer.load_json(text, name, base, overrides)
+        return _lancer.load_json(text, name, base, overrides, max_memory)
     try:
-        _lancer.load_json(text, name, base, overrides)
+        _lancer.load_json(text, name, base, overrides, max_memory)
     except LancerError as e:
         message = str(e)
         for token, marker in _MARKERS.items():
@@ -110,14 +208,31 @@ def _load_dict(scene, name, base, overrides):
     raise LancerError(f"{name}: {path}: expected a finite number, got {token}")
 
 
-def load(scene, base_dir=None, overrides=()):
+def _memory_limit(max_memory):
+    """Bytes for the core (0: its default, 80% of MemTotal) from None, an int of bytes or a
+    string such as "8G", through the core's one parser of sizes."""
+    if max_memory is None:
+        return 0
+    if isinstance(max_memory, (bool, np.bool_)) or not isinstance(max_memory, (int, np.integer, str)):
+        raise LancerError(f"load: max_memory: expected a memory size such as 512M, 8G or 1T, or a number of "
+                          f"bytes, got {max_memory!r}")
+    try:
+        return _lancer.parse_memory_size(str(int(max_memory)) if not isinstance(max_memory, str) else max_memory)
+    except LancerError as e:
+        raise LancerError(f"load: max_memory: {e}") from None
+
+
+def load(scene, base_dir=None, overrides=(), max_memory=None):
     """Loads a scene from a JSON file path or from a dict (paths inside a dict are
-    relative to base_dir, default the working directory). overrides: "film.width=64"..."""
+    relative to base_dir, default the working directory). overrides: "film.width=64"...
+    max_memory: what the scene may take ("8G", or bytes; default 80% of MemTotal): a scene
+    whose film, meshes or subdivisions would need more raises LancerError before allocating."""
     overrides = list(overrides)
+    limit = _memory_limit(max_memory)
     if isinstance(scene, dict):
         base = os.fspath(base_dir) if base_dir is not None else os.getcwd()
-        return Scene(_load_dict(scene, "<dict>", base, overrides))
-    return Scene(_lancer.load_file(os.fspath(scene), overrides))
+        return Scene(_load_dict(scene, "<dict>", base, overrides, limit))
+    return Scene(_lancer.load_file(os.fspath(scene), overrides, limit))
 
 
 def bench_accuracy(scene, out_dir="out/accuracy", integrators=("whitted", "path"), spp=(1, 4, 16, 64),
