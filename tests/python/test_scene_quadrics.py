@@ -53,7 +53,7 @@ def test_scene_loads_the_quadrics_plugin_and_every_kind():
 
 def test_matches_reference_image():
     ref = reference()
-    img = render(SCENE, spp=0, overrides=SETTINGS)
+    img = render(SCENE, spp=None, overrides=SETTINGS)
     e_rmse, e_max = rmse(img, ref), max_abs(img, ref)
     print(f"reference: RMSE {e_rmse:.3g}, max abs {e_max:.3g}, bit-exact {np.array_equal(np.asarray(img), ref)}")
     assert e_rmse < RMSE_TOL
@@ -63,7 +63,7 @@ def test_matches_reference_image():
 def test_reference_tolerance_catches_a_small_change():
     ref = reference()
     i = object_index("hyperboloid1")
-    img = render(SCENE, spp=0, overrides=SETTINGS + [f"objects[{i}].c=0.47"])
+    img = render(SCENE, spp=None, overrides=SETTINGS + [f"objects[{i}].c=0.47"])
     e_rmse, e_max = rmse(img, ref), max_abs(img, ref)
     print(f"hyperboloid1 c 0.45 -> 0.47: RMSE {e_rmse:.3g}, max abs {e_max:.3g}")
     assert e_rmse > RMSE_TOL

@@ -55,7 +55,7 @@ def window(img, part):
 
 @pytest.fixture(scope="module")
 def rendered():
-    return render(SCENE, spp=0, overrides=SETTINGS)
+    return render(SCENE, spp=None, overrides=SETTINGS)
 
 
 def test_scene_uses_every_texture_feature(rendered):
@@ -80,7 +80,7 @@ def test_part_matches_reference(rendered, part):
 @pytest.mark.parametrize("part", sorted(WINDOWS))
 def test_reference_tolerance_catches_a_small_change_of_the_part(part):
     ref = load_reference(REFERENCE_NPY, (96, 144, 3))
-    img = render(SCENE, spp=0, overrides=SETTINGS + [CONTROLS[part]])
+    img = render(SCENE, spp=None, overrides=SETTINGS + [CONTROLS[part]])
     a, b = window(img, part), window(ref, part)
     e_rmse = rmse(a, b)
     print(f"{part} control {CONTROLS[part]}: RMSE {e_rmse:.3g}, max abs {max_abs(a, b):.3g}")
