@@ -19,11 +19,16 @@ set(CMAKE_BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(LancerDependencies)
 include(LancerPlugin)
+include(LancerSanitizers)
 
 enable_testing()
 
 add_subdirectory(core)
 add_subdirectory(plugins)
-add_subdirectory(python)
+if(NOT LANCER_INSTRUMENTED)  # see cmake/LancerSanitizers.cmake
+  add_subdirectory(python)
+endif()
 add_subdirectory(tests)
-add_subdirectory(benchmarks)
+if(NOT LANCER_INSTRUMENTED)
+  add_subdirectory(benchmarks)
+endif()

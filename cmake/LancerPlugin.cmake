@@ -9,6 +9,8 @@ function(lancer_add_plugin)
     set(P_DIR ${LANCER_PLUGIN_DIR})
   endif()
   add_library(lancer_plugin_${P_NAME} MODULE ${P_SOURCES})
+  # Every plugin, for targets that load them at run time (tests/fuzz: lancer_fuzz_targets).
+  set_property(GLOBAL APPEND PROPERTY LANCER_PLUGIN_TARGETS lancer_plugin_${P_NAME})
   target_link_libraries(lancer_plugin_${P_NAME} PRIVATE lancer_core ${P_LIBRARIES})
   set_target_properties(lancer_plugin_${P_NAME} PROPERTIES
     PREFIX "" OUTPUT_NAME ${P_NAME} LIBRARY_OUTPUT_DIRECTORY ${P_DIR})

@@ -27,7 +27,14 @@ lancer_add_plugin(NAME lancer_test_passes DIR ${CMAKE_BINARY_DIR}/tests/plugins
 lancer_add_plugin(NAME lancer_test_curves DIR ${CMAKE_BINARY_DIR}/tests/plugins
   TYPES shape:test_curves SOURCES plugin/test_curves.cpp)
 
-set(LANCER_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-add_test(NAME pytest COMMAND ${LANCER_VENV_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
-set_tests_properties(pytest PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  ENVIRONMENT "LANCER_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_BINARY_DIR}/python;LANCER_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+# The fuzz targets: libFuzzer programs with -DLANCER_FUZZ=ON, replays of their regression
+# inputs and seeds (ctest fuzz_replay_*) in every other build.
+add_subdirectory(fuzz)
+
+# Sanitizer builds have no Python module (cmake/LancerSanitizers.cmake).
+if(NOT LANCER_INSTRUMENTED)
+  set(LANCER_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
+  add_test(NAME pytest COMMAND ${LANCER_VENV_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(pytest PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    ENVIRONMENT "LANCER_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_BINARY_DIR}/python;LANCER_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+endif()
