@@ -1,5 +1,6 @@
 #include "plugins/patches/patch_file.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -52,6 +53,19 @@ std::vector<std::string> fields(const std::string& line) {
   return out;
 }
 
+// A value as a message shows it: in quotes, cut short and made printable, because a
+// corrupt (or binary) file can hold any bytes, and a message is one line.
+std::string shown(const std::string& s) {
+  constexpr size_t kMaxShown = 40;
+  std::string out = "'";
+  for (size_t i = 0; i < s.size() && i < kMaxShown; ++i) {
+    unsigned char c = static_cast<unsigned char>(s[i]);
+    out += (c >= 0x20 && c < 0x7f) ? char(c) : '?';
+  }
+  if (s.size() > kMaxShown) out += "...";
+  return out + "'";
+}
+
 bool parsePositive(const std::string& s, long& value) {
   if (s.empty()) return false;
   char* end = nullptr;
@@ -81,34 +95,45 @@ std::vector<bezier::Patch> parsePatchText(const std::string& text, const std::st
   auto count = [&](const std::string& what) {
     const auto& [line, s] = take(what);
     long n = 0;
-    if (!parsePositive(s, n) || n > 10000000) fail(line, "expected " + what + " (one positive integer), got '" + s + "'");
+    if (!parsePositive(s, n) || n > 10000000)
+      fail(line, "expected " + what + " (one positive integer), got " + shown(s));
     return n;
   };
 
+  // Each patch and each vertex takes a line: a count is only believed as far as the lines
+  // left, so that a corrupt one (a file of one line, "9999999") does not allocate gigabytes
+  // before the reader finds the file too short.
+  auto linesLeft = [&](long n) { return size_t(std::min<long>(n, long(lines.lines.size() - lines.next))); };
   long patchCount = count("a patch count");
-  std::vector<std::array<long, 16>> indices(patchCount);
-  std::vector<int> patchLine(patchCount);
+  std::vector<std::array<long, 16>> indices;
+  std::vector<int> patchLine;
+  indices.reserve(linesLeft(patchCount));
+  patchLine.reserve(linesLeft(patchCount));
   for (long p = 0; p < patchCount; ++p) {
     std::string which = "patch " + std::to_string(p + 1) + " of " + std::to_string(patchCount);
     const auto& [line, s] = take(which + " (16 vertex indices)");
-    patchLine[p] = line;
+    patchLine.push_back(line);
+    indices.emplace_back();
     std::vector<std::string> f = fields(s);
     if (f.size() != 16)
       fail(line, which + ": expected 16 comma-separated vertex indices, got " + std::to_string(f.size()));
     for (int k = 0; k < 16; ++k)
       if (!parsePositive(f[k], indices[p][k]))
-        fail(line, which + ": expected a positive integer vertex index, got '" + f[k] + "'");
+        fail(line, which + ": expected a positive integer vertex index, got " + shown(f[k]));
   }
 
   long vertexCount = count("a vertex count");
-  std::vector<Vec3d> vertices(vertexCount);
+  std::vector<Vec3d> vertices;
+  vertices.reserve(linesLeft(vertexCount));
   for (long v = 0; v < vertexCount; ++v) {
     std::string which = "vertex " + std::to_string(v + 1) + " of " + std::to_string(vertexCount);
     const auto& [line, s] = take(which + " (x,y,z)");
+    vertices.emplace_back();
     std::vector<std::string> f = fields(s);
     if (f.size() != 3) fail(line, which + ": expected 3 comma-separated coordinates x,y,z, got " + std::to_string(f.size()));
     for (int k = 0; k < 3; ++k)
-      if (!parseFinite(f[k], vertices[v][k])) fail(line, which + ": expected a finite number, got '" + f[k] + "'");
+      if (!parseFinite(f[k], vertices[v][k]))
+        fail(line, which + ": expected a finite number, got " + shown(f[k]));
   }
   if (!lines.done()) fail(lines.lines[lines.next].first, "unexpected content after the last vertex");
 

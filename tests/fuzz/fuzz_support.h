@@ -28,7 +28,7 @@ inline std::filesystem::path sourceDir() {
 // Runs f on one input. A bad input must end in a lancer::Error whose message is one
 // non-empty line (the contract of core/error.h, which the command line prints as is); any
 // other exception escaping is a bug ("internal error" on the command line), and so is a
-// message of several lines.
+// message of several lines or with other control characters (raw bytes of the input).
 template <typename F>
 void expectCleanResult(F&& f) {
   try {
@@ -36,7 +36,9 @@ void expectCleanResult(F&& f) {
   } catch (const Error& e) {
     const std::string message = e.what();
     if (message.empty()) bug("empty error message");
-    if (message.find_first_of("\n\r") != std::string::npos) bug("error message of several lines: " + message);
+    for (unsigned char c : message)
+      if (c < 0x20 || c == 0x7f)
+        bug("error message with control characters (not one clean line): " + message);
   } catch (const std::exception& e) {
     bug(std::string("an exception that is not a lancer::Error: ") + e.what());
   }
