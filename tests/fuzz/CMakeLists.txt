@@ -4,6 +4,11 @@
 #   // fuzz-seeds: scenes/*.json tests/broken_scenes/*.json   globs from the source root
 #   // fuzz-sources: plugins/patches/patch_file.cpp           optional: plugin code it calls
 #   // fuzz-options: -max_len=65536                           optional: libFuzzer flags
+#   // fuzz-link: none                                         optional: do not link the core
+#                                                              (fuzz-sources are all it needs)
+#
+# A reader that stands alone (fuzz-link: none) is built from its own sources only: its
+# fuzz program is ready as soon as they compile, without waiting for the whole core.
 #
 # Regression inputs (what a fuzz run found, once fixed) go to regressions/NAME/.
 #
@@ -28,7 +33,10 @@ foreach(source ${LANCER_FUZZ_TARGETS})
   set(seeds "")
   set(sources "")
   set(options "")
-  file(STRINGS ${source} header REGEX "^// fuzz-(seeds|sources|options):")
+  set(link "")
+  # The header lines are read here, at configure time: an edit of them must reconfigure.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${source})
+  file(STRINGS ${source} header REGEX "^// fuzz-(seeds|sources|options|link):")
   foreach(line ${header})
     string(REGEX MATCH "^// fuzz-([a-z]+): *(.*)$" _ "${line}")
     separate_arguments(values UNIX_COMMAND "${CMAKE_MATCH_2}")
@@ -42,7 +50,11 @@ foreach(source ${LANCER_FUZZ_TARGETS})
   else()
     add_executable(${target} ${source} ${sources} $<TARGET_OBJECTS:lancer_fuzz_replay>)
   endif()
-  target_link_libraries(${target} PRIVATE lancer_core)
+  if(link STREQUAL "none")
+    target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR})
+  else()
+    target_link_libraries(${target} PRIVATE lancer_core)
+  endif()
   add_dependencies(lancer_fuzz_targets ${target})
   target_compile_definitions(${target} PRIVATE LANCER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

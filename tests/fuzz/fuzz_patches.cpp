@@ -3,6 +3,7 @@
 //
 // fuzz-seeds: scenes/data/*.patches
 // fuzz-sources: plugins/patches/patch_file.cpp
+// fuzz-link: none
 #include <cmath>
 #include <cstdint>
 #include <string>
