@@ -356,6 +356,10 @@ nlohmann::ordered_json parseJsonText(const std::string& text, const std::string&
     for (size_t i = 0; i < std::min(text.size(), size_t(e.byte ? e.byte - 1 : 0)); ++i)
       line += text[i] == '\n';
     std::string what = e.what();
+    // The parser quotes the text it last read, escaping only bytes below 0x20: a DEL (or
+    // any other control byte it passes) would reach the terminal raw.
+    for (char& c : what)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
     auto pos = what.find("syntax error");
     throw Error(name + ":" + std::to_string(line) +
                 ": invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
