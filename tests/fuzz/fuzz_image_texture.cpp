@@ -9,6 +9,14 @@
 // stand for another.
 //
 // fuzz-seeds: scenes/data/*.png scenes/data/*.exr tests/broken_scenes/textures/*
+//
+// Leak detection is off for this target (docs/hardening.md, "Suppressions"): on a
+// truncated PNG, OpenImageIO's PngReadCallback assigns a std::string (ImageInput::geterror)
+// and libpng's error handler then longjmps past its destructor: 31 bytes lost per corrupt
+// file, inside OpenImageIO 2.4 (valgrind shows the whole stack). The frames are in the
+// uninstrumented system libraries, which keep no frame pointers, so LeakSanitizer's stack
+// ends in libstdc++ and no suppression by module or function can match it.
+// fuzz-options: -detect_leaks=0
 #include <cstdint>
 #include <fstream>
 #include <string>
