@@ -84,7 +84,10 @@ SANITIZER_CMAKE := cmake -S . -B $(SANITIZER_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=
   '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG' -DLANCER_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DPython_EXECUTABLE=$$(command -v python3)
 # Any finding fails the run: UBSan is built non-recoverable, halt_on_error says it twice.
-SANITIZER_ENV := CCACHE_NOHASHDIR=1 ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 \
+# new_delete_type_mismatch=0: OpenImageIO 2.4's TextureSystem::destroy frees its 184-byte
+# implementation through a sized delete of 1 byte, which ASan reports at the exit of every
+# process that made a TextureSystem (docs/hardening.md, "Suppressions").
+SANITIZER_ENV := CCACHE_NOHASHDIR=1 ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:new_delete_type_mismatch=0 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
 $(SANITIZER_BUILD)/CMakeCache.txt: | fuzz-deps
