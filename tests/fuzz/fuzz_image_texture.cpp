@@ -10,19 +10,30 @@
 //
 // fuzz-seeds: scenes/data/*.png scenes/data/*.exr tests/broken_scenes/textures/*
 //
-// Leak detection is off for this target (docs/hardening.md, "Suppressions"): on a
+// Leaks are not looked for in the load (docs/hardening.md, "Suppressions"): on a
 // truncated PNG, OpenImageIO's PngReadCallback assigns a std::string (ImageInput::geterror)
 // and libpng's error handler then longjmps past its destructor: 31 bytes lost per corrupt
 // file, inside OpenImageIO 2.4 (valgrind shows the whole stack). The frames are in the
 // uninstrumented system libraries, which keep no frame pointers, so LeakSanitizer's stack
-// ends in libstdc++ and no suppression by module or function can match it.
-// fuzz-options: -detect_leaks=0
+// ends in libstdc++ and no suppression by module or function can match it; the load runs
+// under LeakSanitizer's disabler instead.
 #include <cstdint>
 #include <fstream>
 #include <string>
 
 #include "core/loader/scene_loader.h"
 #include "tests/fuzz/fuzz_support.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define LANCER_FUZZ_LSAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define LANCER_FUZZ_LSAN 1
+#endif
+#endif
+#ifdef LANCER_FUZZ_LSAN
+#include <sanitizer/lsan_interface.h>
+#endif
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   lancer::fuzz::useScratchCaches();
@@ -39,8 +50,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       {"textures", {{"t", {{"type", "image"}, {"file", file.string()}}}}},
       {"materials", {{"m", {{"type", "phong"}, {"kd", {{"texture", "t"}}}}}}},
       {"objects", nlohmann::ordered_json::array({{{"type", "sphere"}, {"material", "m"}}})}};
-  lancer::fuzz::expectCleanResult(
-      [&] { lancer::loadSceneJson(scene, "fuzz.json", lancer::fuzz::scratchDir()); });
+  lancer::fuzz::expectCleanResult([&] {
+#ifdef LANCER_FUZZ_LSAN
+    __lsan::ScopedDisabler noLeakChecks;
+#endif
+    lancer::loadSceneJson(scene, "fuzz.json", lancer::fuzz::scratchDir());
+  });
   std::error_code ec;
   fs::remove(file, ec);
   fs::remove_all(lancer::fuzz::scratchDir() / "textures", ec);

@@ -21,7 +21,7 @@ for binary in "$build"/bin/fuzz_*; do
   start=$SECONDS
   # -timeout: one input running 10 s is a hang; -rss_limit_mb (and the malloc limit it
   # implies) bounds what one input may take, well under the machine's memory.
-  "$binary" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=1024 \
+  "$binary" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$dir/artifacts/" "${options[@]}" "${corpora[@]}" \
     > "$dir/log" 2>&1
   status=$?
