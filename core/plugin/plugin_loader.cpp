@@ -68,7 +68,12 @@ std::string PluginLoader::require(TypeCategory category, const std::string& type
     for (const std::string& n : registry.names(category)) known += (known.empty() ? "" : ", ") + n;
     for (const auto& [key, manifest] : manifests_)
       if (key.first == category && !registry.has(category, key.second)) known += (known.empty() ? "" : ", ") + key.second;
-    throw Error(where + ": unknown " + categoryName(category) + " type '" + type + "' (known: " + known + ")");
+    // The name is the scene's: a control byte in it would reach the terminal raw.
+    std::string shown = type;
+    for (char& c : shown)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+    throw Error(where + ": unknown " + categoryName(category) + " type '" + shown + "' (known: " + known +
+                ")");
   }
   load(it->second.plugin, it->second.library, where);
   if (!registry.has(category, type))
