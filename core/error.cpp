@@ -2,6 +2,12 @@
 
 namespace lancer {
 
+std::string Error::printable(std::string text) {
+  for (char& c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return text;
+}
+
 std::string quotedToken(std::string_view token) {
   constexpr size_t kMaxShown = 40;
   std::string s = "'";

@@ -8,9 +8,15 @@
 
 namespace lancer {
 
+// The message is made printable here, for every error at once: scenes, files and the
+// parsers' own quotes can put any byte into it (a key or type name with a DEL, a CR in
+// a mesh value), and a message must stay one line that cannot drive the terminal.
 class Error : public std::runtime_error {
  public:
-  explicit Error(const std::string& message) : std::runtime_error(message) {}
+  explicit Error(const std::string& message) : std::runtime_error(printable(message)) {}
+
+  // Control bytes (below 0x20, and DEL) as '?'; UTF-8 stays as it is.
+  static std::string printable(std::string text);
 };
 
 // A token of a file as shown in a message: in single quotes, cut short and made

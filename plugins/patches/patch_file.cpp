@@ -1,5 +1,6 @@
 #include "plugins/patches/patch_file.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -86,13 +87,20 @@ std::vector<bezier::Patch> parsePatchText(const std::string& text, const std::st
     return n;
   };
 
+  // Each patch and each vertex takes a line: a count is only believed as far as the lines
+  // left, so that a corrupt one (a file of one line, "9999999") does not allocate gigabytes
+  // before the reader finds the file too short.
+  auto linesLeft = [&](long n) { return size_t(std::min<long>(n, long(lines.lines.size() - lines.next))); };
   long patchCount = count("a patch count");
-  std::vector<std::array<long, 16>> indices(patchCount);
-  std::vector<int> patchLine(patchCount);
+  std::vector<std::array<long, 16>> indices;
+  std::vector<int> patchLine;
+  indices.reserve(linesLeft(patchCount));
+  patchLine.reserve(linesLeft(patchCount));
   for (long p = 0; p < patchCount; ++p) {
     std::string which = "patch " + std::to_string(p + 1) + " of " + std::to_string(patchCount);
     const auto& [line, s] = take(which + " (16 vertex indices)");
-    patchLine[p] = line;
+    patchLine.push_back(line);
+    indices.emplace_back();
     std::vector<std::string> f = fields(s);
     if (f.size() != 16)
       fail(line, which + ": expected 16 comma-separated vertex indices, got " + std::to_string(f.size()));
@@ -102,10 +110,12 @@ std::vector<bezier::Patch> parsePatchText(const std::string& text, const std::st
   }
 
   long vertexCount = count("a vertex count");
-  std::vector<Vec3d> vertices(vertexCount);
+  std::vector<Vec3d> vertices;
+  vertices.reserve(linesLeft(vertexCount));
   for (long v = 0; v < vertexCount; ++v) {
     std::string which = "vertex " + std::to_string(v + 1) + " of " + std::to_string(vertexCount);
     const auto& [line, s] = take(which + " (x,y,z)");
+    vertices.emplace_back();
     std::vector<std::string> f = fields(s);
     if (f.size() != 3) fail(line, which + ": expected 3 comma-separated coordinates x,y,z, got " + std::to_string(f.size()));
     for (int k = 0; k < 3; ++k)
