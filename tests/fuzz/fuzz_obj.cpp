@@ -2,7 +2,7 @@
 // keeps mesh_data.h's promises, or one line "fuzz.obj:LINE: message".
 //
 // fuzz-seeds: scenes/data/*.obj tests/data/*.obj tests/broken_scenes/meshes/*.obj
-// fuzz-sources: core/geometry/obj_reader.cpp core/geometry/ply_reader.cpp core/geometry/mesh_io.cpp
+// fuzz-sources: core/geometry/obj_reader.cpp core/geometry/ply_reader.cpp core/geometry/mesh_io.cpp core/error.cpp
 // fuzz-link: none
 // fuzz-options: -max_len=16384
 #include <cstdint>

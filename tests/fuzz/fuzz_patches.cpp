@@ -2,7 +2,7 @@
 // the text of a file: Bezier patches with finite control points, or one line of error.
 //
 // fuzz-seeds: scenes/data/*.patches
-// fuzz-sources: plugins/patches/patch_file.cpp
+// fuzz-sources: plugins/patches/patch_file.cpp core/error.cpp
 // fuzz-link: none
 #include <cmath>
 #include <cstdint>

@@ -2,7 +2,7 @@
 // bytes of a file: a MeshData that keeps mesh_data.h's promises, or one line of error.
 //
 // fuzz-seeds: tests/data/*.ply tests/broken_scenes/meshes/*.ply
-// fuzz-sources: core/geometry/obj_reader.cpp core/geometry/ply_reader.cpp core/geometry/mesh_io.cpp
+// fuzz-sources: core/geometry/obj_reader.cpp core/geometry/ply_reader.cpp core/geometry/mesh_io.cpp core/error.cpp
 // fuzz-link: none
 #include <cstdint>
 #include <string_view>
