@@ -137,8 +137,8 @@ PYBIND11_MODULE(_lancer, m) {
       "load_json",
       [](const std::string& text, const std::string& name, const std::string& baseDir,
          const std::vector<std::string>& overrides, uint64_t maxMemory) {
-        return PyScene{std::shared_ptr<RenderScene>(loadSceneJson(parseJsonText(text, name, JsonLines::Unnamed),
-                                                                  name, baseDir, overrides, maxMemory)),
+        return PyScene{std::shared_ptr<RenderScene>(
+                           loadSceneText(text, name, baseDir, overrides, maxMemory, JsonLines::Unnamed)),
                        nullptr};
       },
       py::arg("text"), py::arg("name"), py::arg("base_dir"),

@@ -31,10 +31,6 @@ void fail(const std::string& name, size_t line, const std::string& message) {
   throw Error(name + ":" + std::to_string(line) + ": " + message);
 }
 
-std::string quoted(std::string_view token) {
-  return quotedToken(token);
-}
-
 std::string countOf(uint64_t n, const char* singular, const char* plural) {
   return std::to_string(n) + " " + (n == 1 ? singular : plural);
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/error.h"  // quotedToken, for the readers' messages
 #include "core/geometry/mesh_data.h"
 
 namespace lancer::meshio {
@@ -16,9 +17,6 @@ MeshData readPly(std::string_view bytes, const std::string& name);
 
 // Throws lancer::Error("name:line: message"), or "name: message" when line is 0.
 [[noreturn]] void fail(const std::string& name, size_t line, const std::string& message);
-
-// A token as shown in messages (lancer::quotedToken, core/error.h).
-std::string quoted(std::string_view token);
 
 // "1 vertex", "4 vertices".
 std::string countOf(uint64_t n, const char* singular, const char* plural);

@@ -88,10 +88,10 @@ class ObjParser {
       float value;
       NumStatus status = parseFloat(tok, value);
       if (status == NumStatus::kNotNumber) {
-        fail(name_, line_, "expected a number, got " + quoted(tok));
+        fail(name_, line_, "expected a number, got " + quotedToken(tok));
       }
       if (status == NumStatus::kOutOfRange || !std::isfinite(value)) {
-        fail(name_, line_, "non-finite coordinate " + quoted(tok));
+        fail(name_, line_, "non-finite coordinate " + quotedToken(tok));
       }
       out[n++] = value;
     }
@@ -165,7 +165,7 @@ class ObjParser {
   }
 
   [[noreturn]] void malformed(std::string_view tok) {
-    fail(name_, line_, "malformed face vertex " + quoted(tok));
+    fail(name_, line_, "malformed face vertex " + quotedToken(tok));
   }
 
   [[noreturn]] void outOfRange(size_t line, int64_t index, Kind kind) {

@@ -103,14 +103,15 @@ class PlyParser {
         } else if (fmt == "binary_big_endian") {
           format_ = Format::kBinaryBig;
         } else {
-          fail(name_, line_, "unsupported PLY format " + quoted(fmt) +
-                                 " (expected ascii, binary_little_endian or binary_big_endian)");
+          fail(name_, line_,
+               "unsupported PLY format " + quotedToken(fmt) +
+                   " (expected ascii, binary_little_endian or binary_big_endian)");
         }
         if (version.empty() || !nextToken(b, e).empty()) {
           fail(name_, line_, "malformed format line (expected 'format " + std::string(fmt) +
                                  " 1.0')");
         }
-        if (version != "1.0") fail(name_, line_, "unsupported PLY version " + quoted(version));
+        if (version != "1.0") fail(name_, line_, "unsupported PLY version " + quotedToken(version));
         haveFormat = true;
       } else if (key == "element") {
         if (!haveFormat) fail(name_, line_, "'element' before the 'format' line");
@@ -121,13 +122,13 @@ class PlyParser {
         }
         // Two of either would leave us guessing which one the faces index.
         if ((elementName == "vertex" || elementName == "face") && find(elementName)) {
-          fail(name_, line_, "second element " + quoted(elementName));
+          fail(name_, line_, "second element " + quotedToken(elementName));
         }
         elements_.push_back({std::string(elementName), uint64_t(n), line_, {}});
       } else if (key == "property") {
         parseProperty(b, e);
       } else {
-        fail(name_, line_, "unknown header keyword " + quoted(key));
+        fail(name_, line_, "unknown header keyword " + quotedToken(key));
       }
     }
     if (!haveFormat) fail(name_, line_, "no 'format' line before 'end_header'");
@@ -160,7 +161,7 @@ class PlyParser {
       if (t.name == tok) return t.type;
     }
     if (tok.empty()) fail(name_, line_, "malformed property line (missing type)");
-    fail(name_, line_, "unknown property type " + quoted(tok));
+    fail(name_, line_, "unknown property type " + quotedToken(tok));
   }
 
   static std::string_view trimmed(const char* b, const char* e) {
@@ -198,7 +199,7 @@ class PlyParser {
     const char* xyz[] = {"x", "y", "z"};
     for (int k = 0; k < 3; ++k) {
       int i = scalar(xyz[k]);
-      if (i < 0) fail(name_, v->line, "element 'vertex' has no property " + quoted(xyz[k]));
+      if (i < 0) fail(name_, v->line, "element 'vertex' has no property " + quotedToken(xyz[k]));
       roles_[i] = Role(kX + k);
     }
     // Partial normals or uvs are left alone rather than guessed at.
@@ -278,8 +279,9 @@ class PlyParser {
         do {
           if (!nextLine(b, e)) {
             // line_ is now the file's last line: a final line break does not start another.
-            fail(name_, line_, "unexpected end of file in element " + quoted(el.name) + " (read " +
-                                   std::to_string(i) + " of " + std::to_string(el.count) + ")");
+            fail(name_, line_,
+                 "unexpected end of file in element " + quotedToken(el.name) + " (read " + std::to_string(i) +
+                     " of " + std::to_string(el.count) + ")");
           }
         } while (trimmed(b, e).empty());
         for (size_t j = 0; j < el.props.size(); ++j) {
@@ -306,7 +308,7 @@ class PlyParser {
           }
         }
         if (!nextToken(b, e).empty()) {
-          fail(name_, line_, "too many values for element " + quoted(el.name));
+          fail(name_, line_, "too many values for element " + quotedToken(el.name));
         }
         if (isVertex) storeVertex();
         if (isFace) storeFace();
@@ -317,8 +319,8 @@ class PlyParser {
   std::string_view asciiToken(const char*& b, const char* e, const Element& el, const Property& p) {
     std::string_view tok = nextToken(b, e);
     if (tok.empty()) {
-      fail(name_, line_, "missing value for property " + quoted(p.name) + " of element " +
-                             quoted(el.name));
+      fail(name_, line_,
+           "missing value for property " + quotedToken(p.name) + " of element " + quotedToken(el.name));
     }
     return tok;
   }
@@ -328,12 +330,12 @@ class PlyParser {
     float value;
     NumStatus status = parseFloat(tok, value);
     if (status == NumStatus::kNotNumber) {
-      fail(name_, line_, "expected a number, got " + quoted(tok));
+      fail(name_, line_, "expected a number, got " + quotedToken(tok));
     }
     // Only values we keep must be finite: a NaN confidence is the scanner's business.
     if (el.name == "vertex" && (status == NumStatus::kOutOfRange || !std::isfinite(value)) &&
         roles_[&p - el.props.data()] != kSkip) {
-      fail(name_, line_, "non-finite value " + quoted(tok) + " for property " + quoted(p.name));
+      fail(name_, line_, "non-finite value " + quotedToken(tok) + " for property " + quotedToken(p.name));
     }
     return value;
   }
@@ -341,7 +343,7 @@ class PlyParser {
   int64_t asciiInt(const char*& b, const char* e, const Element& el, const Property& p) {
     std::string_view tok = asciiToken(b, e, el, p);
     int64_t value;
-    if (!parseInt(tok, value)) fail(name_, line_, "expected an integer, got " + quoted(tok));
+    if (!parseInt(tok, value)) fail(name_, line_, "expected an integer, got " + quotedToken(tok));
     return value;
   }
 
@@ -362,9 +364,9 @@ class PlyParser {
       for (uint64_t i = 0; i < el.count; ++i) {
         auto need = [&](uint64_t bytes) {
           if (uint64_t(end - p) < bytes) {
-            fail(name_, 0, "unexpected end of binary data in element " + quoted(el.name) +
-                               " (read " + std::to_string(i) + " of " + std::to_string(el.count) +
-                               ")");
+            fail(name_, 0,
+                 "unexpected end of binary data in element " + quotedToken(el.name) + " (read " +
+                     std::to_string(i) + " of " + std::to_string(el.count) + ")");
           }
         };
         for (size_t j = 0; j < el.props.size(); ++j) {
@@ -376,8 +378,9 @@ class PlyParser {
               double value = readNumber(prop.type, p, swap);
               values_[roles_[j]] = float(value);
               if (!std::isfinite(values_[roles_[j]])) {
-                fail(name_, 0, "binary data: vertex " + std::to_string(i) +
-                                   ": non-finite value for property " + quoted(prop.name));
+                fail(name_, 0,
+                     "binary data: vertex " + std::to_string(i) + ": non-finite value for property " +
+                         quotedToken(prop.name));
               }
             }
             p += size;

@@ -5,6 +5,7 @@
 // which points exist, and a pixel's samples average them to the coverage alpha.
 #pragma once
 #include "core/effects/core_effects.h"
+#include "core/integrators/integrator.h"  // RayCounters
 #include "core/scene/scene.h"
 
 namespace lancer {
@@ -27,6 +28,18 @@ bool continuePastCutouts(const Scene& scene, Ray& ray, RayHit& rh, bool stopAtNu
 inline bool intersectSurface(const Scene& scene, Ray& ray, RayHit& rh) {
   if (!scene.accelerator->intersect(ray, rh)) return false;
   return !scene.effects.runs(effects::kAlphaCutouts) || continuePastCutouts(scene, ray, rh);
+}
+// A camera ray's first surface, with the ray counted (and counted invalid when Embree could
+// not take it): the bookkeeping any integrator that looks only at the first hit does.
+inline bool firstCameraHit(const Scene& scene, const Ray& cameraRay, RayCounters& counters, Ray& ray,
+                           RayHit& rh) {
+  ++counters.camera;
+  ray = cameraRay;
+  if (!isValidRay(ray)) {
+    ++counters.invalid;
+    return false;
+  }
+  return intersectSurface(scene, ray, rh);
 }
 // As intersectSurface, but null surfaces are hits: integrators that track media see every
 // boundary they cross (path when the analysis runs media, and its shadow rays).

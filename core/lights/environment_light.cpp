@@ -113,13 +113,11 @@ std::unique_ptr<Light> makeEnvironment(const Params& params, BuildContext& conte
   if (hasRadiance) {
     light = std::make_unique<EnvironmentLight>(params.color("radiance") * scale);
   } else {
-    std::filesystem::path path = context.resolveFile(params, "file");
-    ImageChannels image;
-    try {
-      image = readImage(path.string());
-    } catch (const Error& e) {
-      params.fail("file", e.what());
-    }
+    std::filesystem::path path;
+    ImageChannels image = context.readFile(params, "file", [&](const std::filesystem::path& resolved) {
+      path = resolved;
+      return readImage(resolved.string());
+    });
     size_t nc = image.channelNames.size();
     if (image.width < 1 || image.height < 1 || nc == 0) params.fail("file", path.string() + ": empty image");
     // R, G, B by name when present, else the first three channels (grey for one channel).

@@ -407,14 +407,19 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
   *node = value;
 }
 
-std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
-                                           const std::filesystem::path& baseDir,
-                                           const std::vector<std::string>& overrides, uint64_t maxMemory) {
+namespace {
+
+// parsed: the JSON came from parseJsonText, which checked it; the --set values applied on
+// top did not, so then the whole is checked again (a walk, beside the build's cost).
+std::unique_ptr<RenderScene> loadJson(nlohmann::ordered_json json, const std::string& name,
+                                      const std::filesystem::path& baseDir,
+                                      const std::vector<std::string>& overrides, uint64_t maxMemory,
+                                      bool parsed) {
   auto scene = std::make_unique<RenderScene>();
   scene->name = name;
   PhaseTimer timer(*scene);
   for (const std::string& o : overrides) applyOverride(json, o);
-  checkJsonValues(json, name);  // dicts from Python and --set values did not pass parseJsonText
+  if (!parsed || !overrides.empty()) checkJsonValues(json, name);
   scene->json = json;
   scene->hash = fnv1a(json.dump());
   BuildContext context(name, baseDir, maxMemory);
@@ -422,6 +427,21 @@ std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const st
   analyseEffects(*scene, *scene->integrator);
   timer.end("analyse");
   return scene;
+}
+
+}  // namespace
+
+std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
+                                           const std::filesystem::path& baseDir,
+                                           const std::vector<std::string>& overrides, uint64_t maxMemory) {
+  return loadJson(std::move(json), name, baseDir, overrides, maxMemory, false);
+}
+
+std::unique_ptr<RenderScene> loadSceneText(const std::string& text, const std::string& name,
+                                           const std::filesystem::path& baseDir,
+                                           const std::vector<std::string>& overrides, uint64_t maxMemory,
+                                           JsonLines lines) {
+  return loadJson(parseJsonText(text, name, lines), name, baseDir, overrides, maxMemory, true);
 }
 
 std::unique_ptr<RenderScene> loadSceneFile(const std::string& path, const std::vector<std::string>& overrides,
@@ -447,7 +467,7 @@ std::unique_ptr<RenderScene> loadSceneFile(const std::string& path, const std::v
   auto json = parseJsonText(buffer.str(), path);
   double parseSeconds = std::chrono::duration<double>(Clock::now() - start).count();
   std::filesystem::path base = std::filesystem::absolute(path).parent_path();
-  auto scene = loadSceneJson(std::move(json), path, base, overrides, maxMemory);
+  auto scene = loadJson(std::move(json), path, base, overrides, maxMemory, true);
   scene->phaseSeconds["parse"] += parseSeconds;
   scene->phaseOrder.insert(scene->phaseOrder.begin(), "parse");
   return scene;

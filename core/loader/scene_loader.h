@@ -27,11 +27,19 @@ constexpr uintmax_t kMaxSceneFileBytes = uintmax_t(1) << 30;
 std::unique_ptr<RenderScene> loadSceneFile(const std::string& path,
                                            const std::vector<std::string>& overrides = {},
                                            uint64_t maxMemory = 0);
-// A scene given as JSON (from Python): paths inside are relative to baseDir; messages name `name`.
+// A scene given as JSON (built in C++, unchecked): paths inside are relative to baseDir;
+// messages name `name`. It is checked first (checkJsonValues).
 std::unique_ptr<RenderScene> loadSceneJson(nlohmann::ordered_json json, const std::string& name,
                                            const std::filesystem::path& baseDir,
                                            const std::vector<std::string>& overrides = {},
                                            uint64_t maxMemory = 0);
+
+// A scene given as JSON text (a Python dict, serialised): parsed and checked once
+// (parseJsonText), then as loadSceneJson.
+std::unique_ptr<RenderScene> loadSceneText(const std::string& text, const std::string& name,
+                                           const std::filesystem::path& baseDir,
+                                           const std::vector<std::string>& overrides, uint64_t maxMemory,
+                                           JsonLines lines);
 
 void applyOverride(nlohmann::ordered_json& json, const std::string& assignment);
 

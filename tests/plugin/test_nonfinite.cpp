@@ -43,10 +43,9 @@ class NonFiniteIntegrator final : public Integrator {
   CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential&, SampleStream&,
                      RayCounters& counters) const override {
     CameraSample out;
-    ++counters.camera;
-    Ray ray = cameraRay;
+    Ray ray;
     RayHit rh;
-    if (!isValidRay(ray) || !intersectSurface(scene, ray, rh)) return out;
+    if (!firstCameraHit(scene, cameraRay, counters, ray, rh)) return out;
     out.alpha = 1;
     // Only the green channel: one bad channel must be enough to be caught.
     out.radiance = Color(0.5f, radiance_, 0.5f);

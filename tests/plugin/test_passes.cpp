@@ -98,10 +98,9 @@ class PassColourIntegrator final : public Integrator {
   CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential&, SampleStream&,
                      RayCounters& counters) const override {
     CameraSample out;
-    ++counters.camera;
-    Ray ray = cameraRay;
+    Ray ray;
     RayHit rh;
-    if (!isValidRay(ray) || !intersectSurface(scene, ray, rh)) return out;
+    if (!firstCameraHit(scene, cameraRay, counters, ray, rh)) return out;
     out.alpha = 1;
     out.radiance = value_;
     return out;
