@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unistd.h>
 
 #include "core/error.h"
 #include "core/integrators/shading.h"
@@ -17,6 +18,8 @@ namespace {
 
 // A lumpy, asymmetric ball (so that rotations show): a UV sphere of 16 x 8 quads with
 // (u, v) and vertex normals, stretched and dented, written once into the build tree.
+// ctest runs the cases of this file as parallel processes that all use the same file: each
+// writes its own copy and renames it into place, so no reader ever sees a half-written one.
 std::string ballFile() {
   static std::string path = [] {
     std::filesystem::path dir = std::filesystem::path(LANCER_BINARY_DIR) / "test-instances";
@@ -45,7 +48,9 @@ std::string ballFile() {
           out << "f " << a << "/" << a << "/" << a << " " << d << "/" << d << "/" << d << " " << c << "/" << c
               << "/" << c << "\n";
       }
-    std::ofstream(file) << out.str();
+    std::filesystem::path own = dir / ("ball." + std::to_string(::getpid()) + ".obj");
+    std::ofstream(own) << out.str();
+    std::filesystem::rename(own, file);
     return file.string();
   }();
   return path;
