@@ -60,6 +60,12 @@ class Shape {
   // Closed shapes that can be CSG operands return their Solid view; others null.
   virtual const Solid* solid() const { return nullptr; }
   virtual std::string describe() const = 0;  // "mesh (12 triangles)", for reports
+  // A named per-primitive attribute at a hit (primId and uv as in SurfaceHit): a hair
+  // strand's "color". False when the shape has no attribute of that name; the texture
+  // "attribute" (plugin textures) reads it, so any colour input can follow it.
+  virtual bool attribute(const std::string& /*name*/, uint32_t /*primId*/, Vec2f /*uv*/, Color& /*value*/) const {
+    return false;
+  }
   // The effects this shape calls for in the scene (`label` names its object, e.g.
   // "'hair'"): none by default. A shape whose hits need more than the core's shading
   // (a groom that wants its deep shadow maps) requests them here.

@@ -28,6 +28,8 @@ void fillPointQuery(const SceneObject& object, const SurfaceHit& hit, const Vec3
   q.objectN = n;
   q.dpdu = hit.dpdu;
   q.dpdv = hit.dpdv;
+  q.shape = object.shape.get();
+  q.primId = hit.primId;
   if (object.hasTransform) {
     q.toObject = &object.vectorToObject;
     Vec3f on = object.normalToObject(n);

@@ -318,7 +318,11 @@ class WhittedIntegrator final : public Integrator {
         float cosTheta = dot(sc.n, ls.wi);
         // Lit only when both the shading and the geometric normal face the light: no
         // light leaks through a surface whose interpolated normal leans over the terminator.
-        if (cosTheta <= 0 || dot(ng, ls.wi) <= 0) continue;
+        // Fibres scatter all around (Material::fiber).
+        if (m.fiber)
+          cosTheta = std::abs(cosTheta);
+        else if (cosTheta <= 0 || dot(ng, ls.wi) <= 0)
+          continue;
         Color f = m.brdf(sc, ls.wi);
         if (isBlack(f)) continue;
         Color contribution = f * ls.value * (cosTheta * bumpShadowing(sc, ls.wi));

@@ -123,6 +123,11 @@ class Material {
   std::string name;
   // The built-in "null" material (NullMaterial): not a surface but a medium boundary.
   bool nullSurface = false;
+  // A fibre's scattering (hair): defined over the whole sphere of wi around a curve, not
+  // over the hemisphere of a normal. brdf() and eval() then hold their own projection
+  // factor divided by |n . wi|, so that the integrators' f |n . wi| is the fibre's
+  // scattering, and whitted lights it from every side (no hemisphere test).
+  bool fiber = false;
 
  protected:
   // Reads the shared keys; subclasses call it from their constructor.

@@ -16,6 +16,7 @@ namespace lancer {
 
 class Params;
 class BuildContext;
+class Shape;
 
 // A linear map of 3-vectors (world to object space), row-major.
 struct Linear3 {
@@ -40,6 +41,10 @@ struct TextureQuery {
   Vec3f dpdu, dpdv;
   // World vectors to object space (dpdx, dpdu, ... for solid textures); null: identity.
   const Linear3* toObject = nullptr;
+  // The shape hit and its primitive (Embree's primId), for textures that read the shape's
+  // own attributes (Shape::attribute: a strand's colour); null outside shading.
+  const Shape* shape = nullptr;
+  uint32_t primId = 0;
 
   Vec3f objectVector(const Vec3f& v) const { return toObject ? (*toObject)(v) : v; }
   bool hasFootprint() const { return !isBlack(dpdx) || !isBlack(dpdy); }

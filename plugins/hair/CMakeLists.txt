@@ -1,0 +1,3 @@
+lancer_add_plugin(NAME hair
+  TYPES
+  SOURCES plugin.cpp)
