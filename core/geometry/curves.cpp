@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/math/float_error.h"
+#include "core/params/params.h"
 
 namespace lancer {
 
@@ -190,6 +191,86 @@ double curveSegmentArea(CurveBasis basis, CurveType type, const CurveVertex* poi
       sum += w[i] * 0.5 * std::max(c.radius, 0.0) * length(c.dpdu);
     }
   return (type == CurveType::Round ? 2 * M_PI : 2.0) * sum;
+}
+
+}  // namespace lancer
+
+namespace lancer {
+
+CurveAreaSampler::CurveAreaSampler(CurveBasis basis, CurveType type, const std::vector<CurveVertex>& points,
+                                   const std::vector<uint32_t>& segments, const std::vector<Vec3f>* normals)
+    : basis_(basis), type_(type), points_(points), segments_(segments), normals_(normals) {
+  areaCdf_.reserve(segments_.size());
+  steps_.reserve(segments_.size() * (kSteps + 1));
+  for (uint32_t start : segments_) {
+    totalArea_ += curveSegmentArea(basis_, type_, &points_[start]);
+    areaCdf_.push_back(totalArea_);
+    double sum = 0;
+    steps_.push_back(0);
+    CurvePoint prev = evaluateCurve(basis_, &points_[start], 0);
+    for (int k = 1; k <= kSteps; ++k) {
+      CurvePoint c = evaluateCurve(basis_, &points_[start], double(k) / kSteps);
+      sum += 0.5 * (prev.radius * length(prev.dpdu) + c.radius * length(c.dpdu)) / kSteps;
+      steps_.push_back(float(sum));
+      prev = c;
+    }
+  }
+}
+
+SurfaceSample CurveAreaSampler::sample(Vec2f u, float uPick) const {
+  SurfaceSample s;
+  if (segments_.empty()) return s;
+  double target = double(uPick) * totalArea_;
+  size_t k = std::min<size_t>(std::upper_bound(areaCdf_.begin(), areaCdf_.end(), target) - areaCdf_.begin(),
+                              segments_.size() - 1);
+  // u along the segment by the table (linear between its steps).
+  const float* table = &steps_[k * (kSteps + 1)];
+  float goal = u.x * table[kSteps];
+  int step = int(std::upper_bound(table, table + kSteps + 1, goal) - table) - 1;
+  step = std::clamp(step, 0, kSteps - 1);
+  float width = table[step + 1] - table[step];
+  double along = (step + (width > 0 ? (goal - table[step]) / width : 0.5f)) / kSteps;
+  const CurveVertex* cp = &points_[segments_[k]];
+  CurvePoint c = evaluateCurve(basis_, cp, along);
+  Vec3d t = normalize(c.dpdu), a, b;
+  Vec3f tf(t), af, bf;
+  orthonormalBasis(tf, af, bf);
+  a = Vec3d(af), b = Vec3d(bf);
+  Vec3d p, n;
+  if (type_ == CurveType::Round) {
+    double phi = 2 * M_PI * u.y;
+    n = a * std::cos(phi) + b * std::sin(phi);
+    p = c.p + n * c.radius;
+  } else {
+    if (type_ == CurveType::NormalOriented && normals_) {
+      // The ribbon turned by the normal of the segment's nearest control point.
+      uint32_t nearest = uint32_t(std::lround(along * (curveSpan(basis_) - 1)));
+      Vec3d across = cross(Vec3d((*normals_)[segments_[k] + nearest]), t);
+      if (length(across) > 0) {
+        a = normalize(across);
+        b = cross(t, a);
+      }
+    }
+    n = b;
+    p = c.p + a * ((2.0 * u.y - 1.0) * c.radius);
+  }
+  s.p = Vec3f(p);
+  s.n = Vec3f(normalize(n));
+  s.pError = abs(s.p) * gamma(4) + Vec3f(float(kCurveHitError * c.radius));
+  return s;
+}
+
+CurveBasis readCurveBasis(const Params& params, const std::string& key, const std::string& fallback) {
+  std::string name = params.choice(key, {"linear", "bezier", "bspline", "catmull_rom"}, fallback);
+  return name == "linear"    ? CurveBasis::Linear
+         : name == "bezier"  ? CurveBasis::Bezier
+         : name == "bspline" ? CurveBasis::BSpline
+                             : CurveBasis::CatmullRom;
+}
+
+CurveType readCurveType(const Params& params, const std::string& key, const std::string& fallback) {
+  std::string name = params.choice(key, {"round", "flat", "normal_oriented"}, fallback);
+  return name == "round" ? CurveType::Round : name == "flat" ? CurveType::Flat : CurveType::NormalOriented;
 }
 
 }  // namespace lancer

@@ -90,4 +90,33 @@ SurfaceHit curveSurfaceHit(CurveBasis basis, CurveType type, const CurveVertex* 
 // (flat and normal-oriented ribbons, one side), by 8-point Gauss-Legendre quadrature.
 double curveSegmentArea(CurveBasis basis, CurveType type, const CurveVertex* points);
 
+// Points on a set of curve segments, uniform by area (an emitting strand, Shape::sampleArea):
+// a segment in proportion to its area, then u along it from a piecewise-linear table of
+// the integral of r |c'| at kSteps + 1 values of u (uniform up to that table), then the
+// angle around a tube or the offset across a ribbon. The points, segments and normals
+// stay the caller's: they must outlive the sampler.
+class CurveAreaSampler {
+ public:
+  static constexpr int kSteps = 16;
+  CurveAreaSampler(CurveBasis basis, CurveType type, const std::vector<CurveVertex>& points,
+                   const std::vector<uint32_t>& segments, const std::vector<Vec3f>* normals);
+  double area() const { return totalArea_; }
+  SurfaceSample sample(Vec2f u, float uPick) const;
+
+ private:
+  CurveBasis basis_;
+  CurveType type_;
+  const std::vector<CurveVertex>& points_;
+  const std::vector<uint32_t>& segments_;
+  const std::vector<Vec3f>* normals_;
+  double totalArea_ = 0;
+  std::vector<double> areaCdf_;
+  std::vector<float> steps_;
+};
+
+// The keys "basis" and "curve" of a curve shape (names as curveBasisName, curveTypeName).
+class Params;
+CurveBasis readCurveBasis(const Params& params, const std::string& key, const std::string& fallback);
+CurveType readCurveType(const Params& params, const std::string& key, const std::string& fallback);
+
 }  // namespace lancer

@@ -22,5 +22,8 @@ struct MeshData {
 // e.g. "DISPLAYNAME: binary data: ..."), "DISPLAYNAME: message" otherwise (cannot open
 // file, no triangles).
 MeshData loadMeshFile(const std::string& path, const std::string& displayName);
+// The whole of a geometry file (meshes, hair strands) as bytes; an Error "name: cannot
+// open file (...)" or "cannot read file (...)" otherwise.
+std::string readFileBytes(const std::string& path, const std::string& displayName);
 
 }  // namespace lancer

@@ -69,7 +69,9 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-std::string readWholeFile(const std::string& path, const std::string& name) {
+}  // namespace
+
+std::string readFileBytes(const std::string& path, const std::string& name) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {
     meshio::fail(name, 0, "cannot open file (" + std::generic_category().message(errno) + ")");
@@ -91,8 +93,6 @@ std::string readWholeFile(const std::string& path, const std::string& name) {
   return data;
 }
 
-}  // namespace
-
 MeshData loadMeshFile(const std::string& path, const std::string& displayName) {
   std::string ext = lowerExtension(path);
   if (ext != "obj" && ext != "ply") {
@@ -100,7 +100,7 @@ MeshData loadMeshFile(const std::string& path, const std::string& displayName) {
                  ext.empty() ? "unsupported mesh file (no extension; expected .obj or .ply)"
                              : "unsupported mesh format '." + ext + "' (expected .obj or .ply)");
   }
-  std::string data = readWholeFile(path, displayName);
+  std::string data = readFileBytes(path, displayName);
   return ext == "obj" ? meshio::readObj(data, displayName) : meshio::readPly(data, displayName);
 }
 

@@ -1,3 +1,3 @@
 lancer_add_plugin(NAME hair
-  TYPES
-  SOURCES plugin.cpp)
+  TYPES shape:hair material:kajiya_kay
+  SOURCES plugin.cpp hair_shape.cpp strand_files.cpp groom.cpp kajiya_kay.cpp)

@@ -27,9 +27,8 @@
 //
 // The hit (core/geometry/curves.h): uv = (u in the segment, h across the curve in
 // [-1, 1]), dpdu the tangent, primId the segment (counted over all strands). area() sums
-// 2 pi r |c'| du (round) or 2 r |c'| du (ribbons) per segment; sampleArea is uniform up to
-// the piecewise-linear table of 16 steps per segment it draws u from (a test shape: good
-// enough for an emitting strand, not exact).
+// 2 pi r |c'| du (round) or 2 r |c'| du (ribbons) per segment; sampleArea is the core's
+// CurveAreaSampler (uniform up to its table of 16 steps per segment).
 #include <algorithm>
 #include <cmath>
 
@@ -45,8 +44,6 @@ LANCER_PLUGIN()
 namespace lancer {
 namespace {
 
-constexpr int kSampleSteps = 16;
-
 class TestCurves final : public Shape {
  public:
   TestCurves(CurveBasis basis, CurveType type, std::vector<CurveVertex> points, std::vector<Vec3f> normals,
@@ -57,23 +54,8 @@ class TestCurves final : public Shape {
         normals_(std::move(normals)),
         segments_(std::move(segments)),
         toObject_(toWorld.inverse()),
-        identity_(toWorld.isIdentity()) {
-    // Area per segment, and per segment a table of the arc-length-times-radius integral
-    // at kSampleSteps + 1 values of u, for sampling.
-    for (uint32_t start : segments_) {
-      totalArea_ += curveSegmentArea(basis_, type_, &points_[start]);
-      areaCdf_.push_back(totalArea_);
-      double sum = 0;
-      steps_.push_back(0);
-      CurvePoint prev = evaluateCurve(basis_, &points_[start], 0);
-      for (int k = 1; k <= kSampleSteps; ++k) {
-        CurvePoint c = evaluateCurve(basis_, &points_[start], double(k) / kSampleSteps);
-        sum += 0.5 * (prev.radius * length(prev.dpdu) + c.radius * length(c.dpdu)) / kSampleSteps;
-        steps_.push_back(float(sum));
-        prev = c;
-      }
-    }
-  }
+        identity_(toWorld.isIdentity()),
+        sampler_(basis_, type_, points_, segments_, &normals_) {}
 
   uint32_t attach(EmbreeScene& scene, uint32_t mask) override {
     return scene.addCurves(basis_, type_, points_, segments_,
@@ -86,49 +68,9 @@ class TestCurves final : public Shape {
     return s;
   }
 
-  float area() const override { return float(totalArea_); }
+  float area() const override { return float(sampler_.area()); }
 
-  SurfaceSample sampleArea(Vec2f u, float uPick) const override {
-    double target = double(uPick) * totalArea_;
-    size_t k = std::min<size_t>(std::upper_bound(areaCdf_.begin(), areaCdf_.end(), target) - areaCdf_.begin(),
-                                segments_.size() - 1);
-    // u along the segment by the table (linear between its steps).
-    const float* table = &steps_[k * (kSampleSteps + 1)];
-    float goal = u.x * table[kSampleSteps];
-    int step = int(std::upper_bound(table, table + kSampleSteps + 1, goal) - table) - 1;
-    step = std::clamp(step, 0, kSampleSteps - 1);
-    float width = table[step + 1] - table[step];
-    double along = (step + (width > 0 ? (goal - table[step]) / width : 0.5f)) / kSampleSteps;
-    const CurveVertex* cp = &points_[segments_[k]];
-    CurvePoint c = evaluateCurve(basis_, cp, along);
-    Vec3d t = normalize(c.dpdu), a, b;
-    Vec3f tf(t), af, bf;
-    orthonormalBasis(tf, af, bf);
-    a = Vec3d(af), b = Vec3d(bf);
-    SurfaceSample s;
-    Vec3d p, n;
-    if (type_ == CurveType::Round) {
-      double phi = 2 * M_PI * u.y;
-      n = a * std::cos(phi) + b * std::sin(phi);
-      p = c.p + n * c.radius;
-    } else {
-      if (type_ == CurveType::NormalOriented) {
-        // The ribbon turned by the normal of the segment's nearest control point.
-        uint32_t nearest = uint32_t(std::lround(along * (curveSpan(basis_) - 1)));
-        Vec3d across = cross(Vec3d(normals_[segments_[k] + nearest]), t);
-        if (length(across) > 0) {
-          a = normalize(across);
-          b = cross(t, a);
-        }
-      }
-      n = b;
-      p = c.p + a * ((2.0 * u.y - 1.0) * c.radius);
-    }
-    s.p = Vec3f(p);
-    s.n = Vec3f(normalize(n));
-    s.pError = abs(s.p) * gamma(4) + Vec3f(float(kCurveHitError * c.radius));
-    return s;
-  }
+  SurfaceSample sampleArea(Vec2f u, float uPick) const override { return sampler_.sample(u, uPick); }
 
   std::string describe() const override {
     size_t n = segments_.size();
@@ -144,9 +86,7 @@ class TestCurves final : public Shape {
   std::vector<uint32_t> segments_;
   Transform toObject_;
   bool identity_;
-  double totalArea_ = 0;
-  std::vector<double> areaCdf_;
-  std::vector<float> steps_;
+  CurveAreaSampler sampler_;
 };
 
 std::vector<Vec3f> readTriples(const Params& params, const std::string& key) {
@@ -159,15 +99,8 @@ std::vector<Vec3f> readTriples(const Params& params, const std::string& key) {
 }
 
 std::unique_ptr<Shape> makeTestCurves(const Params& params, BuildContext&) {
-  std::string basisName = params.choice("basis", {"linear", "bezier", "bspline", "catmull_rom"}, "linear");
-  std::string typeName = params.choice("curve", {"round", "flat", "normal_oriented"}, "round");
-  CurveBasis basis = basisName == "linear"    ? CurveBasis::Linear
-                     : basisName == "bezier"  ? CurveBasis::Bezier
-                     : basisName == "bspline" ? CurveBasis::BSpline
-                                              : CurveBasis::CatmullRom;
-  CurveType type = typeName == "round"  ? CurveType::Round
-                   : typeName == "flat" ? CurveType::Flat
-                                        : CurveType::NormalOriented;
+  CurveBasis basis = readCurveBasis(params, "basis", "linear");
+  CurveType type = readCurveType(params, "curve", "round");
   if (type == CurveType::NormalOriented && basis == CurveBasis::Linear)
     params.fail("curve", "normal_oriented curves need a cubic basis (bezier, bspline or catmull_rom)");
 
@@ -240,7 +173,7 @@ std::unique_ptr<Shape> makeTestCurves(const Params& params, BuildContext&) {
                                                         : "at least 2 points";
       params.fail(params.has("strands") ? "strands" : "points",
                   "strand " + std::to_string(s) + " has " + std::to_string(counts[s]) + " points; a " +
-                      basisName + " strand needs " + need);
+                      std::string(curveBasisName(basis)) + " strand needs " + need);
     }
     points.insert(points.end(), strand.begin(), strand.end());
     outNormals.insert(outNormals.end(), strandNormals.begin(), strandNormals.end());
