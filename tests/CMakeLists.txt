@@ -34,6 +34,14 @@ lancer_add_plugin(NAME lancer_test_curves DIR ${CMAKE_BINARY_DIR}/tests/plugins
 lancer_add_plugin(NAME lancer_test_nonfinite DIR ${CMAKE_BINARY_DIR}/tests/plugins
   TYPES integrator:test_nonfinite SOURCES plugin/test_nonfinite.cpp)
 
+# The strand files of the hair tests and the seeds of the hair fuzz target, written into the
+# build tree: no .hair file ships with lancer (the public .hair models are not
+# redistributable), so the tests write their own (tests/data/make_hair_files.py).
+set(LANCER_HAIR_TEST_DATA ${CMAKE_BINARY_DIR}/test-data/hair)
+execute_process(COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/data/make_hair_files.py
+                        ${LANCER_HAIR_TEST_DATA} COMMAND_ERROR_IS_FATAL ANY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/make_hair_files.py)
+
 # The fuzz targets: libFuzzer programs with -DLANCER_FUZZ=ON, replays of their regression
 # inputs and seeds (ctest fuzz_replay_*) in every other build.
 add_subdirectory(fuzz)

@@ -55,8 +55,8 @@ class KajiyaKayMaterial final : public Material {
     ka_ = params.has("ka") ? readColorInput(params, "ka", Color(0.f), context) : kd_;
     shininess_ = float(params.positive("shininess", 40.0));
     fiber = true;
-    context.note("material '" + name +
-                 "': kajiya_kay is not energy-conserving (under path it can return more light than it "
+    context.note(params.path() +
+                 ": kajiya_kay is not energy-conserving (under path it can return more light than it "
                  "receives; use 'hair' for a physically based fibre)");
   }
 

@@ -2,6 +2,7 @@
 # defines LLVMFuzzerTestOneInput and declares in lines of its own:
 #
 #   // fuzz-seeds: scenes/*.json tests/broken_scenes/*.json   globs from the source root
+#                  (or from the build tree with @build/: files the build writes)
 #   // fuzz-sources: plugins/patches/patch_file.cpp           optional: plugin code it calls
 #   // fuzz-options: -max_len=65536                           optional: libFuzzer flags
 #   // fuzz-link: none                                         optional: do not link the core
@@ -63,13 +64,19 @@ foreach(source ${LANCER_FUZZ_TARGETS})
   set(seed_dir ${CMAKE_BINARY_DIR}/fuzz/${name}/seeds)
   file(REMOVE_RECURSE ${seed_dir})
   file(MAKE_DIRECTORY ${seed_dir})
-  list(TRANSFORM seeds PREPEND ${CMAKE_SOURCE_DIR}/)
+  list(TRANSFORM seeds REPLACE "^@build/" "${CMAKE_BINARY_DIR}/")
+  list(TRANSFORM seeds PREPEND ${CMAKE_SOURCE_DIR}/ REGEX "^[^/]")
   file(GLOB seed_files CONFIGURE_DEPENDS ${seeds})
   if(NOT seed_files)
     message(FATAL_ERROR "${source}: its fuzz-seeds match no file")
   endif()
   foreach(seed ${seed_files})
-    file(RELATIVE_PATH relative ${CMAKE_SOURCE_DIR} ${seed})
+    string(FIND ${seed} ${CMAKE_BINARY_DIR}/ in_build)
+    if(in_build EQUAL 0)
+      file(RELATIVE_PATH relative ${CMAKE_BINARY_DIR} ${seed})
+    else()
+      file(RELATIVE_PATH relative ${CMAKE_SOURCE_DIR} ${seed})
+    endif()
     string(REPLACE "/" "_" flat ${relative})
     configure_file(${seed} ${seed_dir}/${flat} COPYONLY)
   endforeach()
