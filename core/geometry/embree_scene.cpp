@@ -193,6 +193,25 @@ uint32_t EmbreeScene::addUserGeometry(const UserGeometry* geometry, uint32_t pri
   return id;
 }
 
+namespace {
+
+// Round curves are one-sided: Embree reports the inside of a tube too, where a ray that
+// left a strand (a shadow ray towards a light behind it, a path through it) would meet its
+// own back wall and scatter a second time. A fibre's scattering function covers the whole
+// cross-section at the entry point, so hits from inside (the ray along Embree's outward
+// normal) are dropped, for closest hits and occlusion alike.
+void rejectHitsFromInside(const RTCFilterFunctionNArguments* args) {
+  for (unsigned k = 0; k < args->N; ++k) {
+    if (args->valid[k] != -1) continue;
+    float d = RTCRayN_dir_x(args->ray, args->N, k) * RTCHitN_Ng_x(args->hit, args->N, k) +
+              RTCRayN_dir_y(args->ray, args->N, k) * RTCHitN_Ng_y(args->hit, args->N, k) +
+              RTCRayN_dir_z(args->ray, args->N, k) * RTCHitN_Ng_z(args->hit, args->N, k);
+    if (d > 0) args->valid[k] = 0;
+  }
+}
+
+}  // namespace
+
 uint32_t EmbreeScene::addCurves(CurveBasis basis, CurveType type,
                                 const std::vector<CurveVertex>& controlPoints,
                                 const std::vector<uint32_t>& segmentStarts, const std::vector<Vec3f>* normals,
@@ -222,6 +241,10 @@ uint32_t EmbreeScene::addCurves(CurveBasis basis, CurveType type,
     auto* n = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_NORMAL, 0, RTC_FORMAT_FLOAT3,
                                                           3 * sizeof(float), normals->size() + 1));
     std::memcpy(n, normals->data(), normals->size() * sizeof(Vec3f));
+  }
+  if (type == CurveType::Round) {
+    rtcSetGeometryIntersectFilterFunction(geom, rejectHitsFromInside);
+    rtcSetGeometryOccludedFilterFunction(geom, rejectHitsFromInside);
   }
   rtcSetGeometryMask(geom, mask);
   rtcCommitGeometry(geom);

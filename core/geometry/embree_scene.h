@@ -60,6 +60,8 @@ class EmbreeScene final : public Accelerator {
   // Embree interpolates what it is given: Catmull-Rom passes through the middle two of
   // its four points only, and a strand that must reach its end points needs them
   // duplicated by the shape that builds it (curves.h, catmullRomWithEnds).
+  // Round curves are one-sided: a hit from inside a tube (the ray leaving it) is dropped
+  // by a filter, so that rays leaving a strand do not meet its own back wall.
   uint32_t addCurves(CurveBasis basis, CurveType type, const std::vector<CurveVertex>& controlPoints,
                      const std::vector<uint32_t>& segmentStarts, const std::vector<Vec3f>* normals,
                      uint32_t mask);

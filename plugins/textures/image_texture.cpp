@@ -166,6 +166,16 @@ class ImageTexture final : public Texture {
       conversion.toColorSpace = textures::colorSpaces().linear;
       conversion.configPath = textures::colorSpaces().configPath;
     }
+    // An untiled, unmipmapped or colour-converted image is converted in memory first (the
+    // source in float and its MIP levels, 4/3 of it): reserve that before OIIO allocates it,
+    // so that a tiny file announcing a huge image fails here with the budget's message.
+    if (!(source.tiled && source.mipmapped && conversion.fromColorSpace.empty())) {
+      uint64_t pixels = uint64_t(source.width) * uint64_t(source.height);
+      uint64_t bytes = pixels * uint64_t(std::max(source.channels, 1)) * sizeof(float) * 7 / 3;
+      context.reserveMemory(p, "file", bytes,
+                            "converting the texture '" + given + "' (" + std::to_string(source.width) + " x " +
+                                std::to_string(source.height) + ")");
+    }
     textures::PreparedTexture prepared;
     try {
       prepared = textures::prepareTexture(source, conversion);

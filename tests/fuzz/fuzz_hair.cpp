@@ -3,9 +3,8 @@
 // reader's promises (every strand of 2 points or more, the counts adding up to the points,
 // per-point arrays of the right length, finite points, radii >= 0), or one line of error.
 //
-// fuzz-seeds: @build/test-data/hair/*.hair @build/test-data/hair/*.strands
-// @build/test-data/hair/broken/*.hair fuzz-sources: plugins/hair/strand_files.cpp
-// core/geometry/obj_reader.cpp core/geometry/ply_reader.cpp core/geometry/mesh_io.cpp core/error.cpp
+// fuzz-seeds: @build/test-data/hair/*.hair @build/test-data/hair/*.strands @build/test-data/hair/broken/*.hair
+// fuzz-sources: plugins/hair/strand_files.cpp core/geometry/obj_reader.cpp core/geometry/ply_reader.cpp core/geometry/mesh_io.cpp core/error.cpp
 // fuzz-link: none
 #include <cmath>
 #include <cstdint>
