@@ -1,3 +1,3 @@
 lancer_add_plugin(NAME hair
-  TYPES
-  SOURCES plugin.cpp)
+  TYPES material:hair
+  SOURCES plugin.cpp hair_material.cpp)
