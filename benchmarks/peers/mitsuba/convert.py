@@ -188,7 +188,43 @@ class Converter:
                 inner["material"] = "none"
                 inner["specular_reflectance"] = _rgb(m.get("reflectance", 1.0))
             return {"type": "twosided", "bsdf": inner}
+        if t == "hair":
+            d = {"type": "hair", "longitudinal_roughness": float(m.get("beta_m", 0.3)),
+                 "azimuthal_roughness": float(m.get("beta_n", 0.3)), "scale_tilt": float(m.get("alpha", 2)),
+                 "int_ior": float(m.get("eta", 1.55))}
+            if "sigma_a" in m or "color" in m:
+                raise ValueError("hair: only melanin concentrations are converted")
+            d["eumelanin"] = float(m.get("eumelanin", 0.0 if "pheomelanin" in m else 1.3))
+            d["pheomelanin"] = float(m.get("pheomelanin", 0.0))
+            return d
         raise ValueError(f"material type {t} has no Mitsuba counterpart")
+
+    def curves_file(self, o):
+        """A lancer `hair` of a .strands file with radii, basis bspline, as Mitsuba's
+        bsplinecurve text file: lancer's phantom end points 2 P0 - P1 written out, so that
+        both renderers intersect the same uniform B-splines."""
+        import struct
+        if o.get("basis") != "bspline" or o.get("transform") or any(k in o for k in ("radius", "root_radius")):
+            raise ValueError("hair: only untransformed bspline strands with their own radii are converted")
+        data = open(os.path.join(self.base_dir, o["file"]), "rb").read()
+        strands, points, flags = struct.unpack_from("<3I", data, 8)
+        if data[:8] != b"LSTRAND1" or flags != 1:
+            raise ValueError("hair: a .strands file with radii only")
+        counts = np.frombuffer(data, "<u4", strands, 20)
+        at = 20 + 4 * strands
+        p = np.frombuffer(data, "<f4", 3 * points, at).reshape(-1, 3)
+        r = np.frombuffer(data, "<f4", points, at + 12 * points)
+        self.count += 1
+        path = os.path.join(self.tmpdir, f"curves{self.count}.txt")
+        with open(path, "w") as out:
+            pr = np.c_[p, r]  # x, y, z, radius per point
+            first = 0
+            for n in counts:
+                q = pr[first:first + n]
+                q = np.vstack([2 * q[0] - q[1], q, 2 * q[-1] - q[-2]])
+                out.write("".join(f"{x:.7g} {y:.7g} {z:.7g} {w:.7g}\n" for x, y, z, w in q) + "\n")
+                first += n
+        return path
 
     def mesh_file(self, p, f, uv):
         self.count += 1
@@ -198,6 +234,11 @@ class Converter:
 
     def shape(self, o, bsdf, emission=None):
         t = o["type"]
+        if t == "hair":
+            d = {"type": "bsplinecurve", "filename": self.curves_file(o)}
+            if bsdf is not None:
+                d["bsdf"] = bsdf
+            return d
         if t == "sphere":
             if o.get("transform"):
                 raise ValueError("sphere transform")

@@ -17,6 +17,11 @@
                homogeneous medium of albedo 0.8, forward scattering (g = 0.3), optical depth
                about 0.8 across the room. (A box inset inside the walls, which leaves the lamp
                0.7 mm outside the fog, is where Mitsuba 3.9 and lancer disagree: README.)
+  hair_fur     4,000 strands of 6 points (B-spline curves, radii tapering 4 -> 1 mm) standing
+               out of a diffuse ball, material `hair` (eumelanin 0.8, beta_m 0.3, beta_n 0.3,
+               tilt 2 degrees) against Mitsuba's `hair` BSDF on `bsplinecurve` with the same
+               control points (lancer's phantom end points written out), under a point light
+               and a dim sky. The strands are written as a .strands file (seed 11).
   medium_sphere a sphere of coloured scattering medium (null boundary; sigma_s 1.0/1.6/2.4,
                sigma_a 0.1, g = 0.5: null collisions in the thinner channels) on a diffuse floor
                under a square area light, with a dim constant sky
@@ -96,6 +101,51 @@ def medium_sphere():
     }
 
 
+def write_strands(path, counts, points, radii):
+    """lancer's .strands format (docs/hair.md): magic, strands, points, flags (radii), counts,
+    points, radii."""
+    import struct
+    with open(path, "wb") as f:
+        f.write(b"LSTRAND1" + struct.pack("<3I", len(counts), len(points), 1))
+        f.write(np.asarray(counts, "<u4").tobytes())
+        f.write(np.asarray(points, "<f4").tobytes())
+        f.write(np.asarray(radii, "<f4").tobytes())
+
+
+def hair_fur(n=4000, seed=11):
+    rng = np.random.default_rng(seed)
+    out = REPO / "out" / "peers" / "mitsuba"
+    out.mkdir(parents=True, exist_ok=True)
+    z = rng.uniform(-0.2, 1.0, n)  # roots over the upper part of the ball
+    phi = rng.uniform(0, 2 * np.pi, n)
+    normal = np.stack([np.sqrt(1 - z * z) * np.cos(phi), z, np.sqrt(1 - z * z) * np.sin(phi)], -1)
+    centre, radius, length, k = np.array([0.0, 0.5, 0.0]), 0.5, 0.25, 6
+    direction = normal + rng.normal(0, 0.25, (n, 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    f = np.linspace(0, 1, k)
+    points = centre + normal[:, None, :] * radius + direction[:, None, :] * (length * f)[None, :, None]
+    points[:, :, 1] -= 0.06 * (f ** 2)[None, :]  # a little droop
+    radii = np.broadcast_to(0.004 + (0.001 - 0.004) * f, (n, k))
+    write_strands(out / "hair_fur.strands", [k] * n, points.reshape(-1, 3), radii.reshape(-1))
+    return {
+        "lancer": 1,
+        "camera": {"type": "perspective", "position": [0, 1.3, 2.4], "look_at": [0, 0.55, 0], "fov": 40},
+        "film": {"width": 256, "height": 256, "spp": 16, "seed": 0, "filter": "box"},
+        "integrator": {"type": "path", "max_depth": 8},
+        "lights": [{"type": "point", "position": [2, 3, 2], "intensity": 12},
+                   {"type": "environment", "radiance": [0.15, 0.17, 0.2]}],
+        "materials": {"ball": {"type": "diffuse", "reflectance": [0.5, 0.4, 0.3]},
+                      "hair": {"type": "hair", "eumelanin": 0.8, "beta_m": 0.3, "beta_n": 0.3, "alpha": 2},
+                      "floor": {"type": "diffuse", "reflectance": 0.5}},
+        "objects": [
+            {"type": "quad", "name": "floor", "material": "floor", "corner": [-4, 0, 4], "edge_u": [8, 0, 0],
+             "edge_v": [0, 0, -8]},
+            {"type": "sphere", "name": "ball", "center": [0, 0.5, 0], "radius": 0.5, "material": "ball"},
+            {"type": "hair", "name": "fur", "file": "hair_fur.strands", "basis": "bspline", "material": "hair"},
+        ],
+    }
+
+
 def load(name):
     """(scene dict, base_dir) of a benchmark scene."""
     if name == "cornell":
@@ -114,7 +164,9 @@ def load(name):
         return cornell_fog(), REPO / "scenes"
     if name == "medium_sphere":
         return medium_sphere(), HERE
+    if name == "hair_fur":
+        return hair_fur(), REPO / "out" / "peers" / "mitsuba"
     raise KeyError(name)
 
 
-NAMES = ["cornell", "whitted", "whitted_box", "spheres10k", "envmap", "cornell_fog", "medium_sphere"]
+NAMES = ["cornell", "whitted", "whitted_box", "spheres10k", "envmap", "cornell_fog", "medium_sphere", "hair_fur"]

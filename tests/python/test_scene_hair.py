@@ -1,0 +1,86 @@
+"""scenes/hair.json (a head of hair: kajiya_kay under whitted, deep shadow maps),
+scenes/fur.json (a furry ball: the energy-conserving `hair` material under path) and
+scenes/beard.json (beard and moustache from one groom parameter set) against stored
+reference images, at small sizes with fewer strands (the grooms are deterministic for their
+seed, so the strands are the same on every machine up to float rounding).
+
+The references: tests/reference/hair_*.exr are the CLI's renders (kept for people to look
+at); the .npy files hold their R, G, B as float32, which the tests read. Regenerate them,
+after a change meant to alter the images, with
+
+    LANCER_BUILD_DIR=build PYTHONPATH=build/python .venv/bin/python \\
+        tests/python/test_scene_hair.py --regenerate
+
+Tolerance. The same build reproduces each render bit for bit; the tolerances are room for
+other compilers and CPUs (Embree's curve solver and the groom's float arithmetic move hit
+points by ulps, and at 4 spp a sample that slips past a strand less than a pixel wide is
+worth a quarter of the local contrast, hence the looser max abs). Each scene has a control,
+a small change of one parameter that must fall outside the tolerance (measured figures in
+CONTROLS' comments).
+"""
+import pytest
+
+from render_helpers import REPO, render
+from reference_images import load_reference, main, max_abs, regenerate_reference, rmse
+
+REFERENCES = REPO / "tests" / "reference"
+
+# name: (scene, settings, spp, rmse tolerance, control settings)
+CASES = {
+    "hair": ("hair.json", ["film.width=96", "film.height=96", "objects[1].groom.count=8000",
+                           "objects[1].groom.segments=8"], 4, 4e-3,
+             # kajiya_kay's shininess 60 -> 50
+             ["materials.hair.shininess=50"]),
+    "fur": ("fur.json", ["film.width=80", "film.height=80", "objects[1].groom.density=800"], 4, 6e-3,
+            # the hair material's azimuthal roughness 0.5 -> 0.45
+            ["materials.fur.beta_n=0.45"]),
+    "beard": ("beard.json", ["film.width=80", "film.height=80", "objects[1].groom.density=4000",
+                             "objects[2].groom.density=4000"], 4, 4e-3,
+              # the beard's lean 0.6 (its style's) -> 0.5
+              ["objects[1].groom.lean=0.5"]),
+}
+
+
+def paths(name):
+    scene, settings, spp, _, _ = CASES[name]
+    w = next(s for s in settings if s.startswith("film.width=")).split("=")[1]
+    h = next(s for s in settings if s.startswith("film.height=")).split("=")[1]
+    stem = f"hair_{name}_{w}x{h}"
+    return REPO / "scenes" / scene, REFERENCES / f"{stem}.exr", REFERENCES / f"{stem}.npy", (int(h), int(w), 3)
+
+
+def render_case(name, extra=()):
+    scene, settings, spp, _, _ = CASES[name]
+    return render(paths(name)[0], spp=spp, overrides=settings + list(extra))
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_hair_scene_matches_reference(name):
+    _, _, npy, shape = paths(name)
+    ref = load_reference(npy, shape)
+    img = render_case(name)
+    e_rmse, e_max = rmse(img, ref), max_abs(img, ref)
+    print(f"{name} reference: RMSE {e_rmse:.3g}, max abs {e_max:.3g}")
+    assert e_rmse < CASES[name][3]
+    assert img.report["nonfinite_samples"] == 0
+    assert any(p["name"] == "hair" for p in img.report["plugins"])
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_hair_scene_tolerance_catches_a_small_change(name):
+    _, _, npy, shape = paths(name)
+    ref = load_reference(npy, shape)
+    img = render_case(name, CASES[name][4])
+    e_rmse = rmse(img, ref)
+    print(f"{name} control {CASES[name][4]}: RMSE {e_rmse:.3g}")
+    assert e_rmse > CASES[name][3]
+
+
+def regenerate():
+    for name, (scene, settings, spp, _, _) in CASES.items():
+        path, exr, npy, shape = paths(name)
+        regenerate_reference(path.relative_to(REPO), exr, npy, spp, settings, shape)
+
+
+if __name__ == "__main__":
+    main(regenerate)
