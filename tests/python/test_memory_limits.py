@@ -135,3 +135,51 @@ def test_adaptive_tessellation_that_explodes(lancer_cli, tmp_path):
     write_scene(tmp_path, objects=[cube | {"tessellation_rate": 8}])  # control
     r = run(lancer_cli, "info", "s.json", "--max-memory", "1G", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
+
+
+def png_header_only(width, height):
+    """A PNG of a signature, an IHDR for width x height RGBA 8-bit, an IDAT of nothing and
+    IEND: about 70 bytes
+    that announce an image of any size (a fuzz finding: 117 bytes that made the texture
+    conversion allocate 1.1 GB)."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(b"")) + chunk(b"IEND", b""))
+
+
+def test_texture_that_announces_a_huge_image(lancer_cli, tmp_path):
+    (tmp_path / "huge.png").write_bytes(png_header_only(20000, 20000))
+    material = {"m": {"type": "diffuse", "reflectance": {"texture": "t"}}}
+    write_scene(tmp_path, textures={"t": {"type": "image", "file": "huge.png"}}, materials=material,
+                objects=[{"type": "sphere", "radius": 1, "material": "m"}])
+    # 20000 x 20000 x 4 channels of float, and the MIP levels (7/3 of it): 13.9 GiB.
+    r = run(lancer_cli, "info", "s.json", "--max-memory", "1G", cwd=tmp_path)
+    assert r.returncode == 1
+    assert r.stderr.startswith("lancer: s.json: textures.t.file: converting the texture 'huge.png' (20000 x 20000) "
+                               "would need 13.9 GiB, more than the ")
+    assert r.stderr.count("\n") == 1
+    # Control: an image that fits (16 x 16) gets past the budget to the reader, which finds
+    # no pixel data: a different error.
+    (tmp_path / "huge.png").write_bytes(png_header_only(16, 16))
+    r = run(lancer_cli, "info", "s.json", "--max-memory", "1G", cwd=tmp_path)
+    assert "would need" not in r.stderr
+
+
+def test_groom_beyond_max_memory(lancer_cli, tmp_path):
+    quad = {"type": "quad", "corner": [-1, -1, 0], "edge_u": [2, 0, 0], "edge_v": [0, 2, 0]}
+    hair = {"type": "hair", "radius": 0.001, "groom": {"surface": quad, "count": 2000000, "segments": 32}}
+    write_scene(tmp_path, objects=[hair])
+    # 2,000,000 strands x 33 points x (12 + 12 bytes) + a count each: 1.5 GiB.
+    r = run(lancer_cli, "info", "s.json", "--max-memory", "1G", cwd=tmp_path)
+    assert r.returncode == 1
+    assert r.stderr.startswith("lancer: s.json: objects[0].groom: a groom of 2000000 strands would need 1.5 GiB, "
+                               "more than the ")
+    hair["groom"]["count"] = 20000  # control
+    write_scene(tmp_path, objects=[hair])
+    r = run(lancer_cli, "info", "s.json", "--max-memory", "1G", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
