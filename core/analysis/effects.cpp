@@ -7,13 +7,13 @@
 
 namespace lancer {
 
-namespace {
-
 std::string lightLabel(const Light& light, size_t index) {
   std::string label = "lights[" + std::to_string(index) + "] (" + light.type;
   if (!light.name.empty()) label += " '" + light.name + "'";
   return label + ")";
 }
+
+namespace {
 
 std::string quoted(const std::string& name) {
   return "'" + name + "'";
@@ -102,7 +102,6 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
     b.decide("media", false,
              std::to_string(scene.media.size()) +
                  " medium(s) declared, but neither the camera nor an object names one");
-  for (const auto& pass : scene.passes) pass->declareEffects(b);
   if (b.requested("textures"))
     for (const auto& t : scene.textures)
       if (t->usesFootprint())
@@ -141,6 +140,9 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
     b.decide("shadow_rays " + lightLabel(light, i), runs, why);
   }
   if (!anyShadow) b.block("transparent_shadows", "no shadow rays");
+  // Passes last: one may depend on what the others decided (a light's deep shadow map
+  // runs only when the light casts shadows, b.runs("shadow_rays " + lightLabel(...))).
+  for (const auto& pass : scene.passes) pass->declareEffects(b);
 
   scene.effects = b.finish("the '" + settings.type + "' integrator");
 }

@@ -12,6 +12,10 @@ namespace lancer {
 
 class Integrator;
 
+// The report's name of a light: "lights[0] (point 'key')"; its shadow-ray entry is
+// "shadow_rays " + this.
+std::string lightLabel(const Light& light, size_t index);
+
 // Fills scene.effects and scene.shadowRays.
 void analyseEffects(Scene& scene, const Integrator& integrator);
 

@@ -259,6 +259,13 @@ void EmbreeScene::commit() {
   if (!device_->lastError.empty()) throw Error("Embree: " + device_->lastError);
 }
 
+void EmbreeScene::bounds(Vec3f& lower, Vec3f& upper) const {
+  RTCBounds b;
+  rtcGetSceneBounds(scene_, &b);
+  lower = Vec3f(b.lower_x, b.lower_y, b.lower_z);
+  upper = Vec3f(b.upper_x, b.upper_y, b.upper_z);
+}
+
 void EmbreeScene::interpolateCurve(uint32_t geomId, uint32_t primId, float u, float value[4],
                                    float derivative[4]) const {
   RTCGeometry geom = rtcGetGeometry(scene_, geomId);

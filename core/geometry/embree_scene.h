@@ -74,6 +74,8 @@ class EmbreeScene final : public Accelerator {
 
   void commit();
   bool committed() const { return committed_; }
+  // The bounds of everything attached (after commit); lower > upper when it is empty.
+  void bounds(Vec3f& lower, Vec3f& upper) const;
 
   // Closest hit; false on a miss. The ray must be valid (isValidRay).
   bool intersect(const Ray& ray, RayHit& hit) const override;

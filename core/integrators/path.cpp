@@ -418,7 +418,9 @@ class PathIntegrator final : public Integrator {
         if (isBlack(transmittance)) return Color(0.f);
         c *= transmittance;
       } else {
-        float visibility = shadowTransmittance(scene, hit.p, hit.pError, hit.ng, ls, counters);
+        float visibility = e.light
+                               ? lightTransmittance(scene, *e.light, hit.p, hit.pError, hit.ng, ls, counters)
+                               : shadowTransmittance(scene, hit.p, hit.pError, hit.ng, ls, counters);
         if (visibility == 0) return Color(0.f);
         c *= visibility;
       }

@@ -11,6 +11,15 @@ namespace lancer {
 float shadowTransmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
                           const LightSample& ls, RayCounters& counters);
 
+// The visibility of a light sample under its light's `shadow_method`: the method's
+// answer when the light has one (a deep shadow map), else the traced shadowTransmittance
+// above. For lights with the default `ray` this costs one pointer test.
+inline float lightTransmittance(const Scene& scene, const Light& light, const Vec3f& p, const Vec3f& pError,
+                                const Vec3f& ng, const LightSample& ls, RayCounters& counters) {
+  if (light.shadowMethod) return light.shadowMethod->transmittance(scene, p, pError, ng, ls, counters);
+  return shadowTransmittance(scene, p, pError, ng, ls, counters);
+}
+
 // The same through media (path, when the analysis runs media): the shadow ray starts in
 // `medium` and multiplies in each medium's transmittance (residual ratio tracking,
 // core/media/tracking.h) segment by segment; it crosses null surfaces (and transparent

@@ -327,7 +327,7 @@ class WhittedIntegrator final : public Integrator {
         if (isBlack(f)) continue;
         Color contribution = f * ls.value * (cosTheta * bumpShadowing(sc, ls.wi));
         if (scene.shadowRays[i]) {
-          float visibility = shadowTransmittance(scene, p, pError, ng, ls, counters);
+          float visibility = lightTransmittance(scene, light, p, pError, ng, ls, counters);
           if (visibility == 0) continue;
           contribution *= visibility;
         }

@@ -2,6 +2,7 @@
 
 #include "core/effects/effects.h"
 #include "core/params/params.h"
+#include "core/plugin/registry.h"
 
 namespace lancer {
 
@@ -25,3 +26,11 @@ void Light::declareEffects(EffectsBuilder& b, const std::string& label) const {
 }
 
 }  // namespace lancer
+
+// `ray`, the default shadow method, is the core's traced shadow itself: its factory builds
+// no object (Light::shadowMethod stays null). It is registered so that the category
+// knows it: an unknown name is an error listing it beside the plugins' methods.
+LANCER_REGISTER_IN(lancer::ShadowMethod, "shadow_method", "ray",
+                   [](const lancer::Params&, lancer::BuildContext&) -> std::unique_ptr<lancer::ShadowMethod> {
+                     return nullptr;
+                   });

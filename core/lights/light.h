@@ -5,8 +5,10 @@
 // L_e cos(theta_light) A / r^2 for a point sampled uniformly on an area light.
 #pragma once
 #include <limits>
+#include <memory>
 #include <string>
 
+#include "core/lights/shadow_method.h"
 #include "core/sampling/sample_stream.h"
 
 namespace lancer {
@@ -20,6 +22,17 @@ struct LightSample {
   Color value;
   Vec3f pLight, pLightError, nLight;  // the sampled point (finite lights)
   bool atInfinity = false;
+};
+
+// Where a light sits and which way it shines, for methods that render the scene from
+// the light (shadow maps): a point light, a spot (its cone: axis and cos of its cutoff
+// angle) or a directional light (direction is the way the light travels). Lights with
+// a surface or at infinity in every direction (area, environment, ambient) are None.
+struct LightProjection {
+  enum class Kind { None, Point, Spot, Directional } kind = Kind::None;
+  Vec3f position;
+  Vec3f direction;  // Spot: unit axis; Directional: unit, the way the light travels
+  float cosCutoff = -1;
 };
 
 class Light {
@@ -39,8 +52,12 @@ class Light {
   // The effects this light calls for; label names it in the report ("lights[0] (point)").
   // Default: direct lighting (and, for area lights, their sampling).
   virtual void declareEffects(EffectsBuilder& b, const std::string& label) const;
+  // The light's position and cone for shadow maps (None by default).
+  virtual LightProjection projection() const { return {}; }
 
   bool shadows = true;
+  // `shadow_method` (core/lights/shadow_method.h): null for `ray`, the traced default.
+  std::unique_ptr<ShadowMethod> shadowMethod;
   std::string name;
   std::string type;
 

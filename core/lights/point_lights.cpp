@@ -32,6 +32,12 @@ class PointLight : public Light {
     out.nLight = -out.wi;
     return !isBlack(out.value);
   }
+  LightProjection projection() const override {
+    LightProjection p;
+    p.kind = LightProjection::Kind::Point;
+    p.position = position_;
+    return p;
+  }
 
  protected:
   virtual float falloff(const Vec3f&) const { return 1; }
@@ -49,6 +55,14 @@ class SpotLight final : public PointLight {
     double cutoff = params.nonNegative("cutoff", 90.0);
     if (cutoff > 180) params.fail("cutoff", "expected an angle in [0, 180] degrees, got " + describeJson(params.raw("cutoff")));
     cosCutoff_ = float(std::cos(cutoff * M_PI / 180.0));
+  }
+  LightProjection projection() const override {
+    LightProjection p;
+    p.kind = LightProjection::Kind::Spot;
+    p.position = position_;
+    p.direction = axis_;
+    p.cosCutoff = cosCutoff_;
+    return p;
   }
 
  private:
@@ -77,6 +91,12 @@ class DirectionalLight final : public Light {
     out.value = irradiance_;
     out.atInfinity = true;
     return !isBlack(irradiance_);
+  }
+  LightProjection projection() const override {
+    LightProjection p;
+    p.kind = LightProjection::Kind::Directional;
+    p.direction = -towardsLight_;
+    return p;
   }
 
  private:

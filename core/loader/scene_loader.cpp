@@ -323,8 +323,20 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
   }
 
   if (root.has("lights")) {
-    for (const Params& lp : root.objects("lights"))
+    for (const Params& lp : root.objects("lights")) {
+      // The shadow method first (core/lights/shadow_method.h): it reads its own keys from
+      // the light's Params, which the light's factory then finishes.
+      std::unique_ptr<ShadowMethod> method;
+      if (lp.has("shadow_method")) {
+        method = context.createNamed<ShadowMethod>(kShadowMethodCategory, lp, "shadow_method");
+        if (method) method->type = lp.string("shadow_method");
+      }
       scene.lights.push_back(context.create<Light>(TypeCategory::Light, lp));
+      if (method) {
+        method->bind(*scene.lights.back(), scene.lights.size() - 1, lp, context);
+        scene.lights.back()->shadowMethod = std::move(method);
+      }
+    }
   }
   // The visible surfaces of area lights, and a light for every emitting object.
   for (EmitterObject& emitter : context.takeEmitters()) {
@@ -425,6 +437,12 @@ std::unique_ptr<RenderScene> loadJson(nlohmann::ordered_json json, const std::st
   BuildContext context(name, baseDir, maxMemory);
   build(scene->json, *scene, context, timer);
   analyseEffects(*scene, *scene->integrator);
+  // A pass whose effect the analysis turned down (a light's deep shadow map in a scene
+  // with no hair) is not run: its entry in the report says why.
+  std::erase_if(scene->passes, [&](const std::unique_ptr<Pass>& pass) {
+    const Effect* effect = scene->effects.find("pass " + pass->name);
+    return effect && !effect->runs;
+  });
   timer.end("analyse");
   return scene;
 }

@@ -83,6 +83,18 @@ class BuildContext {
     return object;
   }
 
+  // The same for a type named by another key than "type" (a light's "shadow_method"):
+  // the factory reads `params`, whose unread keys the owner's own create() checks. The
+  // factory may return null (a category's built-in default, the shadow method "ray").
+  template <typename T>
+  std::unique_ptr<T> createNamed(TypeCategory category, const Params& params, const std::string& key) {
+    std::string type = params.string(key);
+    std::string plugin =
+        PluginLoader::global().require(category, type, params.file() + ": " + params.pathOf(key));
+    if (!plugin.empty()) pluginTypes_[plugin].insert(type);
+    return (*Registry::global().find<T>(category, type))(params, *this);
+  }
+
   // Reserves `bytes` of the scene's memory budget for `what` before a factory allocates
   // it; an Error at params' key ("" for the object itself) when it would not fit
   // (core/plugin/memory_budget.h). Every plugin that builds something large asks here,

@@ -33,7 +33,8 @@ class Medium;
 // Camera, EmbreeScene, Pass, Medium) changes layout or virtual functions.
 // 5: open type categories, passes, declared effects, the medium category, Ray::medium,
 // Material::nullSurface, SceneObject's media, curves and instances.
-constexpr int kPluginAbiVersion = 5;
+// 6: Light::projection and Light::shadowMethod (the "shadow_method" category).
+constexpr int kPluginAbiVersion = 6;
 
 // A category of types, by name: "shape", "material", ... The core's categories are
 // named below; a plugin may open a category of its own (TypeCategory{"groom"}) and

@@ -70,10 +70,13 @@ RenderResult render(const RenderScene& scene, const RenderOptions& options, Rend
   // Embree builds and traces on TBB too: a global_control caps both at `threads`.
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   tbb::task_arena arena(threads);
-  // Passes, then the integrator's preparation, under the same arena and cancel as tiles.
+  // Passes, then the shadow methods' and the integrator's preparation, under the same arena and cancel as
+  // tiles.
   auto passStart = std::chrono::steady_clock::now();
   arena.execute([&] {
     result.passes = runPasses(scene, control, threads);
+    for (const auto& light : scene.lights)  // shadow methods find their pass results once
+      if (light->shadowMethod) light->shadowMethod->prepare(scene);
     integrator.prepare(scene);
   });
   result.passSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - passStart).count();

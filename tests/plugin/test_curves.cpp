@@ -29,10 +29,12 @@
 // [-1, 1]), dpdu the tangent, primId the segment (counted over all strands). area() sums
 // 2 pi r |c'| du (round) or 2 r |c'| du (ribbons) per segment; sampleArea is uniform up to
 // the piecewise-linear table of 16 steps per segment it draws u from (a test shape: good
-// enough for an emitting strand, not exact).
+// enough for an emitting strand, not exact). Like hair, it requests the effect
+// "deep_shadows" (lights with shadow_method deep_shadows then build their maps).
 #include <algorithm>
 #include <cmath>
 
+#include "core/effects/effects.h"
 #include "core/error.h"
 #include "core/geometry/curves.h"
 #include "core/geometry/shape.h"
@@ -128,6 +130,12 @@ class TestCurves final : public Shape {
     s.n = Vec3f(normalize(n));
     s.pError = abs(s.p) * gamma(4) + Vec3f(float(kCurveHitError * c.radius));
     return s;
+  }
+
+  // Strands ask for deep shadows (Lokovic and Veach): a light with shadow_method
+  // deep_shadows builds its map only for a scene that holds some (plugins/hair).
+  void declareEffects(EffectsBuilder& b, const std::string& label) const override {
+    b.request("deep_shadows", "strands in", label);
   }
 
   std::string describe() const override {
