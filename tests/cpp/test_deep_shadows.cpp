@@ -362,9 +362,15 @@ TEST_CASE("DeepShadows.PassOnlyWhenNeeded") {
 // Bad input: one clear line each.
 TEST_CASE("DeepShadows.BadInput") {
   auto load = [](const std::string& light) { return test::scene(slabScene(light).c_str()); };
+  // The known names: the core's 'ray' and the plugins' methods, in the loader's order
+  // (loaded plugins' types first, so it depends on what this process loaded before).
   REQUIRE_THROWS_WITH(
       load(R"({"type": "point", "position": [0, 4, 0], "intensity": 1, "shadow_method": "magic"})"),
-      "test: lights[0].shadow_method: unknown shadow_method type 'magic' (known: deep_shadows, ray)");
+      Catch::Matchers::Equals(
+          "test: lights[0].shadow_method: unknown shadow_method type 'magic' (known: ray, "
+          "deep_shadows)") ||
+          Catch::Matchers::Equals("test: lights[0].shadow_method: unknown shadow_method type 'magic' (known: "
+                                  "deep_shadows, ray)"));
   REQUIRE_THROWS_WITH(load(R"({"type": "point", "position": [0, 4, 0], "intensity": 1,
                                "shadow_method": "deep_shadows", "shadow_map": {"resolution": 0}})"),
                       "test: lights[0].shadow_map.resolution: expected an integer >= 1, got 0");
