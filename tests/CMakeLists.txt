@@ -5,6 +5,9 @@ file(GLOB LANCER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/
 add_executable(lancer_tests ${LANCER_TEST_SOURCES})
 target_link_libraries(lancer_tests PRIVATE lancer_core Catch2::Catch2 OpenImageIO::OpenImageIO)
 target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/textures/noise.cpp)  # test_noise.cpp calls it
+# test_hair.cpp reads strand files and grows grooms directly.
+target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/hair/strand_files.cpp
+                                    ${CMAKE_SOURCE_DIR}/plugins/hair/groom.cpp)
 target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/hair/deep_shadow_map.cpp)  # test_deep_shadows.cpp
 target_compile_definitions(lancer_tests PRIVATE LANCER_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                 LANCER_BINARY_DIR="${CMAKE_BINARY_DIR}")
@@ -31,6 +34,14 @@ lancer_add_plugin(NAME lancer_test_curves DIR ${CMAKE_BINARY_DIR}/tests/plugins
 # that the report's non-finite counter counts.
 lancer_add_plugin(NAME lancer_test_nonfinite DIR ${CMAKE_BINARY_DIR}/tests/plugins
   TYPES integrator:test_nonfinite SOURCES plugin/test_nonfinite.cpp)
+
+# The strand files of the hair tests and the seeds of the hair fuzz target, written into the
+# build tree: no .hair file ships with lancer (the public .hair models are not
+# redistributable), so the tests write their own (tests/data/make_hair_files.py).
+set(LANCER_HAIR_TEST_DATA ${CMAKE_BINARY_DIR}/test-data/hair)
+execute_process(COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/data/make_hair_files.py
+                        ${LANCER_HAIR_TEST_DATA} COMMAND_ERROR_IS_FATAL ANY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/make_hair_files.py)
 
 # The fuzz targets: libFuzzer programs with -DLANCER_FUZZ=ON, replays of their regression
 # inputs and seeds (ctest fuzz_replay_*) in every other build.

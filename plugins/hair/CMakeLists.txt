@@ -1,4 +1,5 @@
 lancer_add_plugin(NAME hair
-  TYPES pass:deep_shadows shadow_method:deep_shadows
-  SOURCES plugin.cpp deep_shadow_map.cpp deep_shadows_pass.cpp
+  TYPES shape:hair material:kajiya_kay material:hair pass:deep_shadows shadow_method:deep_shadows
+  SOURCES plugin.cpp hair_shape.cpp strand_files.cpp groom.cpp kajiya_kay.cpp hair_material.cpp
+          deep_shadow_map.cpp deep_shadows_pass.cpp
   LIBRARIES TBB::tbb)
