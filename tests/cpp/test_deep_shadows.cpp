@@ -205,20 +205,29 @@ TEST_CASE("DeepShadows.MatchesTracedShadowsThroughSheets") {
 // rays is a quadratic B-spline, a sum of three uniform offsets per axis). The map's own
 // estimate averages rays_per_texel rays of four texels, so each lookup has sampling
 // noise besides epsilon; the test bounds the mean error (no bias: within epsilon +
-// 0.01) and the RMS error (0.1; measured 0.075 with 64 rays a texel, most of it the
-// noise of the 256-ray reference and of the map's own rays). Control: against the traced
-// transmittance of a cloud whose strands pass 0.8 instead of 0.4, the mean error is large.
+// 0.01; measured -0.015) and the RMS error (0.08; measured 0.051, most of it the noise of
+// the 256-ray reference and of the map's own rays). Reference points on the floor lie on
+// it, those in the cloud outside the strands, or behind the wall of the one they are in.
+// Control: against the traced transmittance of a cloud whose strands pass 0.8 instead of
+// 0.4, the mean error is large.
 TEST_CASE("DeepShadows.MatchesTracedShadowsThroughStrands") {
-  auto sceneText = [](double t) {
+  // The strands' end points, to keep reference points out of them: round curves are
+  // one-sided (a shadow ray from inside a strand does not meet its wall), while the map
+  // counts the wall a point inside lies behind.
+  std::vector<std::pair<Vec3f, Vec3f>> segments;
+  auto sceneText = [&](double t) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(-0.6f, 0.6f);
     std::string strands;
+    segments.clear();
     for (int i = 0; i < 120; ++i) {
       float x = u(rng), z = u(rng), y = 1.2f + 0.5f * u(rng);
+      float y1 = y + 0.2f * u(rng), z1 = z + 0.3f * u(rng);
+      segments.push_back({Vec3f(x - 0.4f, y, z), Vec3f(x + 0.4f, y1, z1)});
       strands += std::string(R"({"type": "test_curves", "basis": "linear", "radius": 0.015, "material": ")") +
                  (i % 3 ? "fur" : "dark") + R"(", "points": [)" + std::to_string(x - 0.4f) + "," +
                  std::to_string(y) + "," + std::to_string(z) + "," + std::to_string(x + 0.4f) + "," +
-                 std::to_string(y + 0.2f * u(rng)) + "," + std::to_string(z + 0.3f * u(rng)) + "]},";
+                 std::to_string(y1) + "," + std::to_string(z1) + "]},";
     }
     return std::string("{") + kCamera + R"(
       "materials": {"fur": {"type": "phong", "kd": 0.5, "transparency": )" +
@@ -243,10 +252,22 @@ TEST_CASE("DeepShadows.MatchesTracedShadowsThroughStrands") {
   std::uniform_real_distribution<float> u(-0.5f, 0.5f), unit(0, 1);
   double sum = 0, sumSq = 0, sumControl = 0;
   int n = 0;
+  // The strand q lies in (or within a margin of), or -1.
+  auto strandAt = [&](const Vec3f& q, float radius) {
+    for (size_t i = 0; i < segments.size(); ++i) {
+      const auto& [a, b] = segments[i];
+      float h = std::clamp(dot(q - a, b - a) / dot(b - a, b - a), 0.0f, 1.0f);
+      if (length(q - (a + (b - a) * h)) < radius) return int(i);
+    }
+    return -1;
+  };
+  auto insideStrand = [&](const Vec3f& q) { return strandAt(q, 0.017f) >= 0; };  // radius 0.015 + a margin
   for (int k = 0; k < 120; ++k) {
-    // Half on the floor (a surface facing up), half in the cloud (no surface: ng = 0).
+    // Half on the floor (a surface facing up), half in the cloud (no surface: ng = 0),
+    // never inside a strand.
     bool floor = k % 2 == 0;
     Vec3f p(u(rng), floor ? 0.0f : 1.2f + 0.6f * u(rng), u(rng));
+    if (insideStrand(p)) continue;
     Vec3f ng = floor ? Vec3f(0, 1, 0) : Vec3f(0.f), pError = floor ? Vec3f(1e-6f) : Vec3f(0.f);
     RayCounters counters;
     LightSample ls = sampleLight(scene, p);
@@ -256,15 +277,24 @@ TEST_CASE("DeepShadows.MatchesTracedShadowsThroughStrands") {
     REQUIRE(map->locate(p, face, x, y));
     float depth = map->depthOf(p);
     double ref = 0, refControl = 0;
-    const int kRef = 256;
-    for (int j = 0; j < kRef; ++j) {
+    int kRef = 0;
+    for (int j = 0; j < 256; ++j) {
       float ox = unit(rng) + unit(rng) + unit(rng) - 1.5f, oy = unit(rng) + unit(rng) + unit(rng) - 1.5f;
       Vec3f o, d;
       map->texelRay(face, x + ox, y + oy, o, d);
-      Vec3f q = o + d * depth;
+      // On the floor: where the ray meets it (at p's radial depth it could lie just under
+      // the floor, which then blocks). In the cloud: at p's depth, outside the strands.
+      // A point in the cloud inside a strand is, for the map, behind the wall it entered
+      // by (V counts every surface shallower than the point); the traced ray from there
+      // does not see that wall (round curves are one-sided), so it is multiplied in here:
+      // the strand's tau (dark ones, every third, are opaque).
+      Vec3f q = floor ? o + d * (-o.y / d.y) : o + d * depth;
+      int in = floor ? -1 : strandAt(q, 0.015f);
+      double wall = in < 0 ? 1 : (in % 3 ? 0.4 : 0), wallControl = in < 0 ? 1 : (in % 3 ? 0.8 : 0);
+      ++kRef;
       LightSample lq = sampleLight(scene, q);
-      ref += shadowTransmittance(scene, q, pError, ng, lq, counters);
-      refControl += shadowTransmittance(*other.scene, q, pError, ng, lq, counters);
+      ref += wall * shadowTransmittance(scene, q, pError, ng, lq, counters);
+      refControl += wallControl * shadowTransmittance(*other.scene, q, pError, ng, lq, counters);
     }
     ref /= kRef;
     refControl /= kRef;
@@ -279,7 +309,7 @@ TEST_CASE("DeepShadows.MatchesTracedShadowsThroughStrands") {
                                    << " of " << map->exactVertices << " exact, " << map->bytes()
                                    << " bytes; built in " << r.passes.at(0).seconds << " s");
   CHECK(std::abs(mean) <= eps + 0.01);
-  CHECK(rms <= 0.1);
+  CHECK(rms <= 0.08);
   CHECK(std::abs(meanControl) > 0.05);  // control
 
   // Every texel's function is monotone; the compression kept a fraction of the vertices.
