@@ -8,6 +8,7 @@ target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/textures/noise.c
 # test_hair.cpp reads strand files and grows grooms directly.
 target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/hair/strand_files.cpp
                                     ${CMAKE_SOURCE_DIR}/plugins/hair/groom.cpp)
+target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/hair/deep_shadow_map.cpp)  # test_deep_shadows.cpp
 target_compile_definitions(lancer_tests PRIVATE LANCER_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                 LANCER_BINARY_DIR="${CMAKE_BINARY_DIR}")
 include(Catch)

@@ -28,10 +28,13 @@
 // The hit (core/geometry/curves.h): uv = (u in the segment, h across the curve in
 // [-1, 1]), dpdu the tangent, primId the segment (counted over all strands). area() sums
 // 2 pi r |c'| du (round) or 2 r |c'| du (ribbons) per segment; sampleArea is the core's
-// CurveAreaSampler (uniform up to its table of 16 steps per segment).
+// CurveAreaSampler (uniform up to its table of 16 steps per segment). Like hair, it
+// requests the effect "deep_shadows" (lights with shadow_method deep_shadows then build
+// their maps).
 #include <algorithm>
 #include <cmath>
 
+#include "core/effects/effects.h"
 #include "core/error.h"
 #include "core/geometry/curves.h"
 #include "core/geometry/shape.h"
@@ -71,6 +74,12 @@ class TestCurves final : public Shape {
   float area() const override { return float(sampler_.area()); }
 
   SurfaceSample sampleArea(Vec2f u, float uPick) const override { return sampler_.sample(u, uPick); }
+
+  // Strands ask for deep shadows (Lokovic and Veach): a light with shadow_method
+  // deep_shadows builds its map only for a scene that holds some (plugins/hair).
+  void declareEffects(EffectsBuilder& b, const std::string& label) const override {
+    b.request("deep_shadows", "strands in", label);
+  }
 
   std::string describe() const override {
     size_t n = segments_.size();
