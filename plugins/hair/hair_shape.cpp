@@ -42,6 +42,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/effects/effects.h"
 #include "core/error.h"
 #include "core/geometry/curves.h"
 #include "core/geometry/shape.h"
@@ -80,6 +81,10 @@ class HairShape final : public Shape {
   float area() const override { return float(sampler_.area()); }
   SurfaceSample sampleArea(Vec2f u, float uPick) const override { return sampler_.sample(u, uPick); }
   std::string describe() const override { return description_; }
+  // Lights with shadow_method deep_shadows build their maps only for scenes with strands.
+  void declareEffects(EffectsBuilder& b, const std::string& label) const override {
+    b.request("deep_shadows", "strands in", label);
+  }
 
   // Per-point values interpolated between the segment's two points of the source polyline.
   bool attribute(const std::string& name, uint32_t primId, Vec2f uv, Color& value) const override {

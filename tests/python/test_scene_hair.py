@@ -28,15 +28,16 @@ REFERENCES = REPO / "tests" / "reference"
 # name: (scene, settings, spp, rmse tolerance, control settings)
 CASES = {
     "hair": ("hair.json", ["film.width=96", "film.height=96", "objects[1].groom.count=8000",
-                           "objects[1].groom.segments=8"], 4, 4e-3,
-             # kajiya_kay's shininess 60 -> 50
+                           "objects[1].groom.segments=8"], 4, 1e-3,
+             # kajiya_kay's shininess 60 -> 50: RMSE 1.7e-3
              ["materials.hair.shininess=50"]),
     "fur": ("fur.json", ["film.width=80", "film.height=80", "objects[1].groom.density=800"], 4, 6e-3,
-            # the hair material's azimuthal roughness 0.5 -> 0.45
+            # the hair material's azimuthal roughness 0.5 -> 0.45: RMSE 0.26 (at 4 spp the paths
+            # part ways too)
             ["materials.fur.beta_n=0.45"]),
     "beard": ("beard.json", ["film.width=80", "film.height=80", "objects[1].groom.density=4000",
                              "objects[2].groom.density=4000"], 4, 4e-3,
-              # the beard's lean 0.6 (its style's) -> 0.5
+              # the beard's lean 0.6 (its style's) -> 0.5: RMSE 0.033
               ["objects[1].groom.lean=0.5"]),
 }
 
