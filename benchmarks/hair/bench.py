@@ -33,26 +33,34 @@ BUILD = pathlib.Path(os.environ.get("LANCER_BUILD_DIR", REPO / "build")).resolve
 sys.path.insert(0, str(BUILD / "python"))
 
 
-def render(settings, out):
-    """Renders scenes/hair.json with --set settings; returns (image, report)."""
+def scene_with(method, resolution=512, epsilon=0.01, rays=16, folder=None):
+    """scenes/hair.json with both point lights' shadow method set, written into folder (its
+    files named by absolute paths, since the copy lives elsewhere)."""
+    scene = json.loads((REPO / "scenes" / "hair.json").read_text())
+    data = REPO / "scenes"
+    scene["objects"][0]["file"] = str(data / scene["objects"][0]["file"])
+    surface = scene["objects"][1]["groom"]["surface"]
+    surface["file"] = str(data / surface["file"])
+    for light in scene["lights"][1:]:
+        light["shadow_method"] = method
+        light.pop("shadow_map", None)
+        if method == "deep_shadows":
+            light["shadow_map"] = {"resolution": resolution, "rays_per_texel": rays, "epsilon": epsilon}
+    path = folder / f"hair_{method}_{resolution}_{epsilon}.json"
+    path.write_text(json.dumps(scene))
+    return path
+
+
+def render(scene, settings, out):
+    """Renders scene with --set settings; returns (image, report)."""
     import lancer
     report = out.with_suffix(".json")
-    args = [str(BUILD / "bin" / "lancer"), "render", str(REPO / "scenes" / "hair.json"), "-o", str(out),
-            "--report", str(report)]
+    args = [str(BUILD / "bin" / "lancer"), "render", str(scene), "-o", str(out), "--report", str(report)]
     for s in settings:
         args += ["--set", s]
     subprocess.run(args, check=True, cwd=REPO, capture_output=True, text=True)
     image = np.asarray(lancer.read_image(str(out), ["R", "G", "B"]), np.float64)
     return image, json.loads(report.read_text())
-
-
-def shadow_settings(method, resolution=512, epsilon=0.01, rays=16):
-    out = []
-    for light in (1, 2):
-        out.append(f"lights[{light}].shadow_method=\"{method}\"")
-        if method == "deep_shadows":
-            out.append(f"lights[{light}].shadow_map={json.dumps({'resolution': resolution, 'rays_per_texel': rays, 'epsilon': epsilon})}")
-    return out
 
 
 def phases(report):
@@ -74,9 +82,9 @@ def main():
             f"film.height={size}", "film.spp=16"]
 
     results = {"strands": strands, "segments": segments, "size": size, "spp": 16}
-    ref, ref_report = render(base + shadow_settings("ray"), out / "ray.exr")
+    ref, ref_report = render(scene_with("ray", folder=out), base, out / "ray.exr")
     results["ray"] = phases(ref_report)
-    deep, deep_report = render(base + shadow_settings("deep_shadows"), out / "deep.exr")
+    deep, deep_report = render(scene_with("deep_shadows", folder=out), base, out / "deep.exr")
     results["deep_shadows"] = phases(deep_report)
     results["deep_shadows"]["rmse_vs_ray"] = float(np.sqrt(np.mean((deep - ref) ** 2)))
     print(f"hair: {strands} strands x {segments} segments, {size}^2, 16 spp, 2 threads")
@@ -94,7 +102,8 @@ def main():
     sweep = []
     for resolution in (128, 256, 512, 1024):
         for epsilon in (0.002, 0.01, 0.05):
-            img, rep = render(base + shadow_settings("deep_shadows", resolution, epsilon), out / "sweep.exr")
+            img, rep = render(scene_with("deep_shadows", resolution, epsilon, folder=out), base,
+                              out / "sweep.exr")
             p = phases(rep)
             sweep.append({"resolution": resolution, "epsilon": epsilon, "seconds": p["passes"] + p["render"],
                           "passes": p["passes"], "rmse": float(np.sqrt(np.mean((img - ref) ** 2)))})

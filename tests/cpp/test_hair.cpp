@@ -227,6 +227,23 @@ TEST_CASE("Hair.CurveHitsMatchAStraightTube") {
   }
 }
 
+// A ray from inside a round strand (its centre line) leaves without a hit: round curves are
+// one-sided (EmbreeScene::addCurves' filter), so rays leaving a strand never meet its own
+// back wall. The control: rays from outside hit the near wall.
+TEST_CASE("Hair.RoundCurvesAreOneSided") {
+  std::vector<Vec3f> points = {{-2, 0, 0}, {-1, 0, 0}, {0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  std::string file = writeFile("one_sided.hair", hairFile({4}, points, false, 0.2f));
+  test::AttachedShape a = test::attach(Json({{"type", "hair"}, {"file", file}}).dump());
+  auto hits = [&](Vec3f o, Vec3f d) {
+    return test::trace(*a.embree, [&](uint32_t) -> const Shape& { return *a.shape; }, o, d, 0, ~0u).hit;
+  };
+  REQUIRE_FALSE(hits(Vec3f(0.3f, 0, 0), normalize(Vec3f(0.2f, 0.5f, 1))));
+  REQUIRE_FALSE(hits(Vec3f(0.3f, 0, 0), Vec3f(0, -1, 0)));
+  REQUIRE_FALSE(hits(Vec3f(0.3f, 0.05f, 0.02f), Vec3f(0, 0, 1)));
+  REQUIRE(hits(Vec3f(0.3f, 0, 3), Vec3f(0, 0, -1)));
+  REQUIRE(hits(Vec3f(0.3f, -3, 0), Vec3f(0, 1, 0)));
+}
+
 TEST_CASE("Hair.TaperAndFlatRibbons") {
   std::vector<Vec3f> points = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}};
   std::string file = writeFile("taper.hair", hairFile({4}, points, false, 0.0f));
