@@ -6,7 +6,7 @@ scenes/hair.json (kajiya_kay under whitted, two point lights and an ambient one)
 150,000 strands x 32 segments grown on the head mesh, 1024 x 1024 at 16 spp, 2 threads:
 
   1. the big render, deep shadows (the scene's own: 512^2 maps, 16 rays per texel,
-     epsilon 0.01) against ray-traced transparent shadows (`ray`, the reference): grooming
+     epsilon 0.01, depth bias 0.01) against ray-traced transparent shadows (`ray`, the reference): grooming
      and curve building (the report's `build` phase), Embree's BVH (`bvh`), the
      deep-shadow passes, the render, the peak memory;
   2. error against time: deep shadows at map resolutions 128, 256, 512, 1024 and epsilon
@@ -43,9 +43,10 @@ def scene_with(method, resolution=512, epsilon=0.01, rays=16, folder=None):
     surface["file"] = str(data / surface["file"])
     for light in scene["lights"][1:]:
         light["shadow_method"] = method
-        light.pop("shadow_map", None)
+        knobs = light.pop("shadow_map", {})
         if method == "deep_shadows":
-            light["shadow_map"] = {"resolution": resolution, "rays_per_texel": rays, "epsilon": epsilon}
+            light["shadow_map"] = {"resolution": resolution, "rays_per_texel": rays, "epsilon": epsilon,
+                                   "bias": knobs.get("bias", 0.01)}
     path = folder / f"hair_{method}_{resolution}_{epsilon}.json"
     path.write_text(json.dumps(scene))
     return path

@@ -7,6 +7,12 @@
 //    "shadow_method": "deep_shadows",
 //    "shadow_map": {"resolution": 256, "rays_per_texel": 16, "epsilon": 0.01, "filter": "bilinear"}}
 //
+// "bias" (optional, scene units) replaces the planar depth-bias bound of depthBias below
+// by a fixed bias: the bound assumes a receiver that is a plane across the lookup's texels,
+// which a strand is not (its own occlusion spans its diameter, while the bound at grazing
+// light grows to several texels and swallows the strands just in front of it). Hair
+// scenes give about two strand diameters (scenes/hair.json: 0.01).
+//
 // The pass runs only when an object asks for deep shadows (a curve shape requests the
 // effect "deep_shadows") and the light casts shadow rays; otherwise the analysis turns it
 // down, the report says why, and the light's shadows stay traced.
@@ -310,6 +316,7 @@ class DeepShadowsMethod final : public ShadowMethod {
     if (lightParams.has("shadow_map")) {
       Params p = lightParams.object("shadow_map");
       knobs_.read(p);
+      if (p.has("bias")) fixedBias_ = float(p.nonNegative("bias"));
       p.finish();
       knobParams_.emplace(p);
     }
@@ -341,6 +348,10 @@ class DeepShadowsMethod final : public ShadowMethod {
   float transmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
                       const LightSample& ls, RayCounters& counters) const override {
     if (!map_) return shadowTransmittance(scene, p, pError, ng, ls, counters);
+    if (fixedBias_ >= 0) {
+      float depth = map_->depthOf(p);
+      return map_->visibility(p, fixedBias_ + 2 * length(pError) + std::abs(depth) * 0x1p-20f);
+    }
     return map_->visibility(p, depthBias(*map_, p, pError, ng, ls.wi));
   }
 
@@ -373,6 +384,7 @@ class DeepShadowsMethod final : public ShadowMethod {
   std::optional<Params> knobParams_;
   std::string passName_;
   const DeepShadowMap* map_ = nullptr;
+  float fixedBias_ = -1;  // the "bias" key; < 0: the planar bound
 };
 
 }  // namespace

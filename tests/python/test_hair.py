@@ -66,3 +66,33 @@ def test_report_of_a_hair_scene(tmp_path):
     assert effects["textures"]["why"] == "'fur' reads the strands' tangents (dp/du)"
     assert {"name": "hair", "types": ["hair", "kajiya_kay"]} in report["plugins"]
     assert report["nonfinite_samples"] == 0
+
+
+def test_deep_shadows_darken_hair_as_traced_shadows_do():
+    """scenes/hair.json (small, fewer strands) with deep shadows against ray-traced shadows:
+    the mean brightness agrees within 3% with the scene's depth bias of 0.01 (two strand
+    diameters). The control: without it the planar error bound, which at grazing light
+    grows to several texels, swallows the strands in front of each receiver and the hair
+    comes out more than 6% too bright."""
+    import numpy as np
+    from render_helpers import REPO, render
+    small = ["film.width=96", "film.height=96", "objects[1].groom.count=8000", "objects[1].groom.segments=8"]
+    scene = json.loads((REPO / "scenes" / "hair.json").read_text())
+
+    def mean(edit):
+        s = json.loads(json.dumps(scene))
+        for light in s["lights"][1:]:
+            edit(light)
+        return float(np.asarray(render(s, spp=4, overrides=small, base_dir=REPO / "scenes")).mean())
+
+    def traced(light):
+        light["shadow_method"] = "ray"
+        del light["shadow_map"]
+
+    def unbiased(light):
+        del light["shadow_map"]["bias"]
+
+    ray, deep, planar = mean(traced), mean(lambda light: None), mean(unbiased)
+    print(f"mean: ray {ray:.4f}, deep shadows {deep:.4f}, without the bias {planar:.4f}")
+    assert abs(deep / ray - 1) < 0.03
+    assert planar / ray - 1 > 0.06
