@@ -16,15 +16,7 @@ using namespace lancer;
 
 namespace {
 
-// The test plugins live outside the default plugin path; the loader reads its search path
-// once per process, so put their folder first before any test runs.
-const bool kTestPluginPath = [] {
-  const char* dir = std::getenv("LANCER_TEST_PLUGIN_DIR");
-  std::string path = dir ? dir : LANCER_BINARY_DIR "/tests/plugins";
-  if (const char* old = std::getenv("LANCER_PLUGIN_PATH")) path += std::string(":") + old;
-  ::setenv("LANCER_PLUGIN_PATH", path.c_str(), 1);
-  return true;
-}();
+const bool kTestPluginPath = test::putTestPluginsFirst();
 
 struct CurveHit {
   bool hit = false;

@@ -21,14 +21,7 @@ using lancer::hair::VisibilityVertex;
 
 namespace {
 
-// test_curves lives with the test plugins (see test_curves.cpp).
-const bool kTestPluginPath = [] {
-  const char* dir = std::getenv("LANCER_TEST_PLUGIN_DIR");
-  std::string path = dir ? dir : LANCER_BINARY_DIR "/tests/plugins";
-  if (const char* old = std::getenv("LANCER_PLUGIN_PATH")) path += std::string(":") + old;
-  ::setenv("LANCER_PLUGIN_PATH", path.c_str(), 1);
-  return true;
-}();
+const bool kTestPluginPath = test::putTestPluginsFirst();
 
 // The largest |exact - compressed| over a piecewise-linear function given by vertices
 // (steps as two vertices at one depth): both are linear between the union of their

@@ -27,16 +27,7 @@ using namespace lancer;
 
 namespace {
 
-// test_curves (the straight tube of Hair.ReflectionAtTheMirrorOfTheTube) lives in the
-// test plugin folder: put it first on the search path before any test runs, as
-// test_curves.cpp does.
-const bool kTestPluginPath = [] {
-  const char* dir = std::getenv("LANCER_TEST_PLUGIN_DIR");
-  std::string path = dir ? dir : LANCER_BINARY_DIR "/tests/plugins";
-  if (const char* old = std::getenv("LANCER_PLUGIN_PATH")) path += std::string(":") + old;
-  ::setenv("LANCER_PLUGIN_PATH", path.c_str(), 1);
-  return true;
-}();
+const bool kTestPluginPath = test::putTestPluginsFirst();
 
 std::unique_ptr<Material> hair(const std::string& json) {
   return test::build<Material>(TypeCategory::Material, Json::parse(json));

@@ -2,7 +2,9 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/geometry/solid.h"
@@ -12,6 +14,20 @@
 namespace lancer::test {
 
 inline Json json(const char* text) { return Json::parse(text); }
+
+// The test plugins (test_curves, ...) live outside the default plugin path, and the loader
+// reads its search path once per process: a test file that uses them puts their folder
+// first before any test runs, with `const bool kTestPlugins = test::putTestPluginsFirst();`.
+inline bool putTestPluginsFirst() {
+  static const bool done = [] {
+    const char* dir = std::getenv("LANCER_TEST_PLUGIN_DIR");
+    std::string path = dir ? dir : LANCER_BINARY_DIR "/tests/plugins";
+    if (const char* old = std::getenv("LANCER_PLUGIN_PATH")) path += std::string(":") + old;
+    ::setenv("LANCER_PLUGIN_PATH", path.c_str(), 1);
+    return true;
+  }();
+  return done;
+}
 
 // Builds one object of a category from a dict, as the scene loader would.
 template <typename T>
