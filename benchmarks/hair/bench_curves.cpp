@@ -26,6 +26,7 @@
 #include "core/plugin/build_context.h"
 #include "core/sampling/warps.h"
 #include "plugins/hair/groom.h"
+#include "plugins/hair/strand_curves.h"
 
 using namespace lancer;
 
@@ -44,48 +45,20 @@ struct Kind {
   double depth = 0;
 };
 
-// The strands as curves of one basis (the shape's conversion: Catmull-Rom ends
-// duplicated, B-spline phantom ends, Bezier from Catmull-Rom; radii tapered 0.006 -> 0.001).
+// The strands as curves of one basis, built as the shape builds them (strand_curves.h),
+// radii tapered 0.006 -> 0.001.
 void addCurves(EmbreeScene& scene, const hair::Strands& s, CurveBasis basis, CurveType type) {
-  std::vector<CurveVertex> cps;
-  std::vector<uint32_t> segments;
+  std::vector<CurveVertex> polyline(s.points.size());
   size_t first = 0;
   for (uint32_t n : s.counts) {
-    auto P = [&](long i) {
-      i = std::clamp<long>(i, 0, long(n) - 1);
-      CurveVertex v;
-      v.p = s.points[first + size_t(i)];
-      v.radius = float(0.006 + (0.001 - 0.006) * double(i) / (n - 1));
-      return v;
-    };
-    auto mix = [](CurveVertex a, float wa, CurveVertex b, float wb) {
-      CurveVertex v;
-      v.p = a.p * wa + b.p * wb;
-      v.radius = a.radius * wa + b.radius * wb;
-      return v;
-    };
-    uint32_t start = uint32_t(cps.size());
-    if (basis == CurveBasis::Linear) {
-      for (long i = 0; i < long(n); ++i) cps.push_back(P(i));
-    } else if (basis == CurveBasis::CatmullRom) {
-      for (long i = -1; i <= long(n); ++i) cps.push_back(P(i));
-    } else if (basis == CurveBasis::BSpline) {
-      cps.push_back(mix(P(0), 2, P(1), -1));
-      for (long i = 0; i < long(n); ++i) cps.push_back(P(i));
-      cps.push_back(mix(P(n - 1), 2, P(n - 2), -1));
-    } else {
-      cps.push_back(P(0));
-      for (long i = 0; i + 1 < long(n); ++i) {
-        CurveVertex d0 = mix(P(i + 1), 1, P(i - 1), -1), d1 = mix(P(i + 2), 1, P(i), -1);
-        cps.push_back(mix(P(i), 1, d0, 1.0f / 6));
-        cps.push_back(mix(P(i + 1), 1, d1, -1.0f / 6));
-        cps.push_back(P(i + 1));
-      }
+    for (uint32_t i = 0; i < n; ++i) {
+      polyline[first + i].p = s.points[first + i];
+      polyline[first + i].radius = float(0.006 + (0.001 - 0.006) * double(i) / (n - 1));
     }
-    strandSegments(basis, start, uint32_t(cps.size()) - start, segments);
     first += n;
   }
-  scene.addCurves(basis, type, cps, segments, nullptr, ~0u);
+  hair::StrandCurves c = hair::strandCurves(basis, s.counts, polyline);
+  scene.addCurves(basis, type, c.points, c.segments, nullptr, ~0u);
 }
 
 // Tubes of `sides` sides along each polyline.

@@ -22,6 +22,7 @@
 #include "core/error.h"
 #include "core/geometry/mesh_data.h"
 #include "core/geometry/mesh_readers.h"
+#include "core/paths.h"
 
 namespace lancer {
 namespace meshio {
@@ -58,19 +59,6 @@ NumStatus parseFloatOutOfRange(std::string_view s, float& out) {
 
 }  // namespace meshio
 
-namespace {
-
-std::string lowerExtension(const std::string& path) {
-  std::string file = std::filesystem::path(path).filename().string();
-  size_t dot = file.rfind('.');
-  if (dot == std::string::npos || dot == 0) return "";
-  std::string ext = file.substr(dot + 1);
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
-}  // namespace
-
 std::string readFileBytes(const std::string& path, const std::string& name) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {
@@ -94,14 +82,14 @@ std::string readFileBytes(const std::string& path, const std::string& name) {
 }
 
 MeshData loadMeshFile(const std::string& path, const std::string& displayName) {
-  std::string ext = lowerExtension(path);
-  if (ext != "obj" && ext != "ply") {
+  std::string ext = lowercaseExtension(path);
+  if (ext != ".obj" && ext != ".ply") {
     meshio::fail(displayName, 0,
                  ext.empty() ? "unsupported mesh file (no extension; expected .obj or .ply)"
-                             : "unsupported mesh format '." + ext + "' (expected .obj or .ply)");
+                             : "unsupported mesh format '" + ext + "' (expected .obj or .ply)");
   }
   std::string data = readFileBytes(path, displayName);
-  return ext == "obj" ? meshio::readObj(data, displayName) : meshio::readPly(data, displayName);
+  return ext == ".obj" ? meshio::readObj(data, displayName) : meshio::readPly(data, displayName);
 }
 
 }  // namespace lancer

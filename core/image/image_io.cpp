@@ -51,13 +51,6 @@ std::string replaceAll(std::string text, const std::string& from, const std::str
   return text;
 }
 
-std::string lowerExtension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
 // Runs write(tmpPath) against a temporary beside the target, then renames it into place, so a
 // reader (or a crash) never sees a half-written target. Any failure removes the temporary and
 // becomes Error("PATH: message"); the write callback throws plain messages without the path.
@@ -209,7 +202,7 @@ std::vector<uint8_t> displayBytes(const float* pixels, int width, int height, si
 }
 
 std::string previewFormat(const std::string& path) {
-  const std::string ext = lowerExtension(path);
+  const std::string ext = lowercaseExtension(path);
   if (ext == ".png") return "png";
   if (ext == ".jpg" || ext == ".jpeg") return "jpeg";
   throw Error(path + ": unsupported preview format \"" + ext + "\" (expected .png, .jpg or .jpeg)");
@@ -280,7 +273,7 @@ void writeRgbImage(const float* rgb, int width, int height, const std::string& p
   if (width <= 0 || height <= 0 || !rgb)
     throw Error(path + ": image has no pixels (" + std::to_string(width) + "x" +
                 std::to_string(height) + ")");
-  const std::string ext = lowerExtension(path);
+  const std::string ext = lowercaseExtension(path);
   if (isPreviewExtension(path)) {
     writePreviewPixels(rgb, width, height, 3, {}, path, "standard");
   } else if (ext == ".exr") {
@@ -357,7 +350,7 @@ ImageChannels readImage(const std::string& path) {
 }
 
 bool isPreviewExtension(const std::string& path) {
-  const std::string ext = lowerExtension(path);
+  const std::string ext = lowercaseExtension(path);
   return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
 }
 

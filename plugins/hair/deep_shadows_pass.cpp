@@ -348,11 +348,7 @@ class DeepShadowsMethod final : public ShadowMethod {
   float transmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
                       const LightSample& ls, RayCounters& counters) const override {
     if (!map_) return shadowTransmittance(scene, p, pError, ng, ls, counters);
-    if (fixedBias_ >= 0) {
-      float depth = map_->depthOf(p);
-      return map_->visibility(p, fixedBias_ + 2 * length(pError) + std::abs(depth) * 0x1p-20f);
-    }
-    return map_->visibility(p, depthBias(*map_, p, pError, ng, ls.wi));
+    return map_->visibility(p, depthBias(*map_, p, pError, ng, ls.wi, fixedBias_));
   }
 
   // How much shallower than p the map is read, as a bound on how much shallower p's own
@@ -364,12 +360,14 @@ class DeepShadowsMethod final : public ShadowMethod {
   // the rounding of a depth (2^-20 relative). tan(theta) is capped at kMaxSlope (about
   // 83 degrees): at more grazing angles the bound would swallow real occluders, and the
   // receiver may shadow itself there instead (docs/deep_shadows.md). A point without a
-  // surface (ng = 0, in a medium) has only the rounding term.
+  // surface (ng = 0, in a medium) has only the rounding term. The "bias" key (fixed >= 0)
+  // replaces the planar term.
   static float depthBias(const DeepShadowMap& map, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
-                         const Vec3f& wi) {
+                         const Vec3f& wi, float fixed) {
     constexpr float kMaxSlope = 8;
     float depth = map.depthOf(p);
     float bias = 2 * length(pError) + std::abs(depth) * 0x1p-20f;
+    if (fixed >= 0) return bias + fixed;
     if (!isBlack(ng)) {
       float c = std::abs(dot(ng, wi));
       float s = std::sqrt(std::max(0.0f, 1 - c * c));

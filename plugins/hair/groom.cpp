@@ -39,7 +39,6 @@ struct Growth {
   uint32_t segments = 16;
   double length = 0.1, lengthVariation = 0, triangleVariation = 0;
   Vec3d direction{0, -1, 0};
-  bool hasDirection = true;
   double lean = 0.5, deviationCos = 1, droop = 0;
   double waveAmplitude = 0, waveFrequency = 0, curlRadius = 0, curlTurns = 0;
   Color color;
@@ -175,7 +174,7 @@ Strands growGroom(const Params& g, BuildContext& context, std::string* descripti
           Vec2f triangleAxis = triangleRng.next2D();
 
           Vec3d n(root.ns);
-          Vec3d g0 = grow.hasDirection ? normalize(n * (1 - grow.lean) + grow.direction * grow.lean) : n;
+          Vec3d g0 = normalize(n * (1 - grow.lean) + grow.direction * grow.lean);
           if (!(length(g0) > 0)) g0 = n;
           // The triangle's shared turn, then the strand's own deviation.
           double turn = grow.triangleVariation * (30.0 * M_PI / 180) * double(triangleTurn);
@@ -204,7 +203,7 @@ Strands growGroom(const Params& g, BuildContext& context, std::string* descripti
             out[i] = Vec3f(centre + offset * rise);
             colors[i] = color;
             centre += dir * step;
-            if (grow.hasDirection && grow.droop > 0) {
+            if (grow.droop > 0) {
               Vec3d bent = dir + grow.direction * (grow.droop / grow.segments);
               if (length(bent) > 0) dir = normalize(bent);
             }

@@ -8,7 +8,7 @@
 //
 // Growth of one strand of length L in n segments, from its root p0 on a triangle of
 // (interpolated) normal N:
-//   g0 = normalize((1 - lean) N + lean D), D the unit `direction` (no D: g0 = N), then
+//   g0 = normalize((1 - lean) N + lean D), D the unit `direction` (default -y), then
 //        turned by a random angle in the cap of half-angle `deviation` around it;
 //   the centre line steps L/n along g, and g bends towards D by `droop` / n per step
 //        (gravity: a droop of 1 turns a horizontal strand about 45 degrees by its tip);

@@ -50,6 +50,7 @@
 #include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
 #include "plugins/hair/groom.h"
+#include "plugins/hair/strand_curves.h"
 #include "plugins/hair/strand_files.h"
 
 namespace lancer {
@@ -177,78 +178,33 @@ std::unique_ptr<Shape> makeHair(const Params& params, BuildContext& context) {
     params.fail("transform", "hair takes only rotations, uniform scales and translations");
   std::vector<float> radii = strandRadii(params, s);
 
-  // Control points per basis: the polyline's n points give n + 2 (catmull_rom, bspline),
-  // 3 (n - 1) + 1 (bezier) or n (linear).
-  uint64_t controlPoints = 0, segmentCount = 0;
-  for (uint32_t n : s.counts) {
-    controlPoints += basis == CurveBasis::Linear   ? n
-                     : basis == CurveBasis::Bezier ? 3ull * (n - 1) + 1
-                                                   : n + 2ull;
-    segmentCount += n - 1;
-  }
+  // The polylines in world space, then their curves (strand_curves.h): Embree copies the
+  // control points, hence twice their size in the budget.
+  uint64_t controlPoints = hair::strandControlPoints(basis, s.counts), segmentCount = 0;
+  for (uint32_t n : s.counts) segmentCount += n - 1;
   context.reserveMemory(params, "",
-                        2 * controlPoints * sizeof(CurveVertex) + 3 * segmentCount * sizeof(uint32_t),
+                        (2 * controlPoints + s.points.size()) * sizeof(CurveVertex) +
+                            3 * segmentCount * sizeof(uint32_t),
                         "hair of " + std::to_string(segmentCount) + " curve segments");
-  std::vector<CurveVertex> points;
-  std::vector<uint32_t> segments, segmentPoint;
-  points.reserve(controlPoints);
-  segments.reserve(segmentCount);
-  segmentPoint.reserve(segmentCount);
+  std::vector<CurveVertex> polyline(s.points.size());
   bool identity = toWorld.isIdentity();
-  auto vertex = [&](size_t i) {
-    CurveVertex v;
-    v.p = identity ? s.points[i] : toWorld.point(s.points[i]);
-    v.radius = float(radii[i] * scale);
-    return v;
-  };
-  auto affine = [](const CurveVertex& a, float wa, const CurveVertex& b, float wb) {
-    CurveVertex v;
-    v.p = a.p * wa + b.p * wb;
-    v.radius = std::max(0.0f, a.radius * wa + b.radius * wb);
-    return v;
-  };
-  size_t first = 0;
-  for (uint32_t n : s.counts) {
-    uint32_t start = uint32_t(points.size());
-    auto P = [&](int64_t i) { return vertex(first + size_t(std::clamp<int64_t>(i, 0, n - 1))); };
-    if (basis == CurveBasis::Linear) {
-      for (uint32_t i = 0; i < n; ++i) points.push_back(P(i));
-    } else if (basis == CurveBasis::CatmullRom) {
-      for (int64_t i = -1; i <= n; ++i) points.push_back(P(i));  // the ends duplicated
-    } else if (basis == CurveBasis::BSpline) {
-      // Phantom ends 2 P0 - P1: the uniform B-spline then starts exactly at P0,
-      // (P-1 + 4 P0 + P1) / 6 = P0, and ends at P(n-1).
-      points.push_back(affine(P(0), 2, P(1), -1));
-      for (uint32_t i = 0; i < n; ++i) points.push_back(P(i));
-      points.push_back(affine(P(n - 1), 2, P(n - 2), -1));
-    } else {
-      // The Catmull-Rom segment through P(i), P(i+1) as a Bezier segment:
-      // B1 = P(i) + (P(i+1) - P(i-1)) / 6, B2 = P(i+1) - (P(i+2) - P(i)) / 6.
-      points.push_back(P(0));
-      for (uint32_t i = 0; i + 1 < n; ++i) {
-        CurveVertex p0 = P(i), p1 = P(i + 1);
-        CurveVertex d0 = affine(p1, 1, P(int64_t(i) - 1), -1), d1 = affine(P(i + 2), 1, p0, -1);
-        CurveVertex b1 = affine(p0, 1, d0, 1.0f / 6), b2 = affine(p1, 1, d1, -1.0f / 6);
-        points.push_back(b1);
-        points.push_back(b2);
-        points.push_back(p1);
-      }
-    }
-    size_t before = segments.size();
-    strandSegments(basis, start, uint32_t(points.size()) - start, segments);
-    for (size_t k = before; k < segments.size(); ++k) segmentPoint.push_back(uint32_t(first + (k - before)));
-    first += n;
+  for (size_t i = 0; i < polyline.size(); ++i) {
+    polyline[i].p = identity ? s.points[i] : toWorld.point(s.points[i]);
+    polyline[i].radius = float(radii[i] * scale);
   }
-  std::string description = "hair: " + std::to_string(s.strandCount()) +
-                            (s.strandCount() == 1 ? " strand, " : " strands, ") +
-                            std::to_string(segments.size()) + " " + curveTypeName(type) + " " +
-                            curveBasisName(basis) + " segments, from " + source;
   // Only the attributes stay; the points now live in the curves.
   s.points = {};
+  radii = {};
   s.radii = {};
+  hair::StrandCurves curves = hair::strandCurves(basis, s.counts, polyline);
+  polyline = {};
+  std::string description = "hair: " + std::to_string(s.strandCount()) +
+                            (s.strandCount() == 1 ? " strand, " : " strands, ") +
+                            std::to_string(curves.segments.size()) + " " + curveTypeName(type) + " " +
+                            curveBasisName(basis) + " segments, from " + source;
   s.counts = {};
-  return std::make_unique<HairShape>(basis, type, std::move(points), std::move(segments),
-                                     std::move(segmentPoint), std::move(s), std::move(description));
+  return std::make_unique<HairShape>(basis, type, std::move(curves.points), std::move(curves.segments),
+                                     std::move(curves.segmentPoint), std::move(s), std::move(description));
 }
 
 }  // namespace

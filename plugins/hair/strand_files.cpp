@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/geometry/mesh_data.h"
+#include "core/paths.h"
 
 namespace lancer::hair {
 
@@ -191,8 +192,7 @@ Strands readStrandsFile(std::string_view bytes, const std::string& name) {
 }
 
 Strands loadStrandFile(const std::string& path, const std::string& name) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  std::string ext = lowercaseExtension(path);
   if (ext != ".hair" && ext != ".strands")
     fail(name, ext.empty() ? "unsupported strand file (no extension; expected .hair or .strands)"
                            : "unsupported strand format '" + ext + "' (expected .hair or .strands)");
