@@ -6,10 +6,19 @@ namespace lancer::hair {
 
 namespace {
 
-CurveVertex affine(const CurveVertex& a, float wa, const CurveVertex& b, float wb) {
+// wa a + wb b, points and radii alike: a control point when the weights sum to 1, a
+// difference (a tangent) when they sum to 0, whose radius may be negative.
+CurveVertex combine(const CurveVertex& a, float wa, const CurveVertex& b, float wb) {
   CurveVertex v;
   v.p = a.p * wa + b.p * wb;
-  v.radius = std::max(0.0f, a.radius * wa + b.radius * wb);
+  v.radius = a.radius * wa + b.radius * wb;
+  return v;
+}
+
+// A control point's radius stays >= 0 (a phantom end beyond a tip of radius 0 would be
+// negative, which Embree does not take).
+CurveVertex nonNegative(CurveVertex v) {
+  v.radius = std::max(0.0f, v.radius);
   return v;
 }
 
@@ -40,16 +49,16 @@ StrandCurves strandCurves(CurveBasis basis, const std::vector<uint32_t>& counts,
     } else if (basis == CurveBasis::CatmullRom) {
       for (int64_t i = -1; i <= int64_t(n); ++i) c.points.push_back(P(i));
     } else if (basis == CurveBasis::BSpline) {
-      c.points.push_back(affine(P(0), 2, P(1), -1));
+      c.points.push_back(nonNegative(combine(P(0), 2, P(1), -1)));
       for (uint32_t i = 0; i < n; ++i) c.points.push_back(P(i));
-      c.points.push_back(affine(P(n - 1), 2, P(int64_t(n) - 2), -1));
+      c.points.push_back(nonNegative(combine(P(n - 1), 2, P(int64_t(n) - 2), -1)));
     } else {
       c.points.push_back(P(0));
       for (int64_t i = 0; i + 1 < int64_t(n); ++i) {
         const CurveVertex &p0 = P(i), &p1 = P(i + 1);
-        CurveVertex d0 = affine(p1, 1, P(i - 1), -1), d1 = affine(P(i + 2), 1, p0, -1);
-        c.points.push_back(affine(p0, 1, d0, 1.0f / 6));
-        c.points.push_back(affine(p1, 1, d1, -1.0f / 6));
+        CurveVertex d0 = combine(p1, 1, P(i - 1), -1), d1 = combine(P(i + 2), 1, p0, -1);
+        c.points.push_back(nonNegative(combine(p0, 1, d0, 1.0f / 6)));
+        c.points.push_back(nonNegative(combine(p1, 1, d1, -1.0f / 6)));
         c.points.push_back(p1);
       }
     }

@@ -244,29 +244,42 @@ TEST_CASE("Hair.RoundCurvesAreOneSided") {
   REQUIRE(hits(Vec3f(0.3f, -3, 0), Vec3f(0, 1, 0)));
 }
 
+// A taper is linear along the strand in every basis: the radius is interpolated like the
+// points, so on a straight strand of equally spaced points it is the same affine function
+// of x. (The control: converting to Bezier with the tangents' radii clamped at 0, as a first
+// version did, gives 0.171 instead of 0.175 at x = 0.5: tried.)
 TEST_CASE("Hair.TaperAndFlatRibbons") {
   std::vector<Vec3f> points = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}};
   std::string file = writeFile("taper.hair", hairFile({4}, points, false, 0.0f));
-  test::AttachedShape a = test::attach(
-      Json({{"type", "hair"}, {"file", file}, {"root_radius", 0.2}, {"tip_radius", 0.0}, {"curve", "flat"}})
-          .dump());
-  auto width = [&](float x) {
-    // The ribbon's half-width at x: bisect the offset at which the ray from +z misses.
-    float lo = 0, hi = 0.3f;
-    for (int i = 0; i < 30; ++i) {
-      float mid = 0.5f * (lo + hi);
-      bool hit = test::trace(
-                     *a.embree, [&](uint32_t) -> const Shape& { return *a.shape; }, Vec3f(x, mid, 5),
-                     Vec3f(0, 0, -1), 0, ~0u)
-                     .hit;
-      (hit ? lo : hi) = mid;
-    }
-    return lo;
-  };
-  // Linear in the length: 0.2 at the root, 0.1 halfway, 0.05 at three quarters.
-  REQUIRE(width(0.0f) == Approx(0.2f).margin(2e-3));
-  REQUIRE(width(2.0f) == Approx(0.1f).margin(2e-3));
-  REQUIRE(width(3.0f) == Approx(0.05f).margin(2e-3));
+  for (const char* basis : {"catmull_rom", "bezier"}) {
+    INFO(basis);
+    test::AttachedShape a = test::attach(Json({{"type", "hair"},
+                                               {"file", file},
+                                               {"root_radius", 0.2},
+                                               {"tip_radius", 0.0},
+                                               {"curve", "flat"},
+                                               {"basis", basis}})
+                                             .dump());
+    auto width = [&](float x) {
+      // The ribbon's half-width at x: bisect the offset at which the ray from +z misses.
+      float lo = 0, hi = 0.3f;
+      for (int i = 0; i < 30; ++i) {
+        float mid = 0.5f * (lo + hi);
+        bool hit = test::trace(
+                       *a.embree, [&](uint32_t) -> const Shape& { return *a.shape; }, Vec3f(x, mid, 5),
+                       Vec3f(0, 0, -1), 0, ~0u)
+                       .hit;
+        (hit ? lo : hi) = mid;
+      }
+      return lo;
+    };
+    // 0.175 an eighth of the way (0.2 at the root), 0.1 halfway, 0.0875 at x = 2.25, 0.05 at
+    // three quarters. (At x = 0 itself Embree's flat Bezier ribbon ends a little short.)
+    REQUIRE(width(0.5f) == Approx(0.175f).margin(2e-3));
+    REQUIRE(width(2.0f) == Approx(0.1f).margin(2e-3));
+    REQUIRE(width(2.25f) == Approx(0.0875f).margin(2e-3));
+    REQUIRE(width(3.0f) == Approx(0.05f).margin(2e-3));
+  }
 }
 
 // The seed's H for one light, by hand: T = +x, the light at theta = 60 degrees from T,
