@@ -4,7 +4,7 @@
 file(GLOB LANCER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/*.cpp)
 add_executable(lancer_tests ${LANCER_TEST_SOURCES})
 target_link_libraries(lancer_tests PRIVATE lancer_core Catch2::Catch2 OpenImageIO::OpenImageIO)
-target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/textures/noise.cpp)  # test_noise.cpp calls it
+target_link_libraries(lancer_tests PRIVATE lancer_volumes)  # test_volumes.cpp: the grid medium
 # test_hair.cpp reads strand files and grows grooms directly.
 target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/hair/strand_files.cpp
                                     ${CMAKE_SOURCE_DIR}/plugins/hair/groom.cpp)

@@ -7,7 +7,7 @@
 //      with a majorant sigma_maj >= sigma_t(x) = sigma_a(x) + sigma_s(x) for every x in
 //      it and channel (RGB), and optionally a control sigma_c <= sigma_t(x) (0 when not
 //      known). Outside the segments the medium is empty. A homogeneous medium is one
-//      segment with sigma_maj = sigma_c = sigma_t; a grid medium (a later `vdb` plugin)
+//      segment with sigma_maj = sigma_c = sigma_t; a grid medium (plugin `volumes`)
 //      walks its majorant grid by DDA and hands back one segment per cell it crosses.
 //   2. "the coefficients here": sigma_a, sigma_s and the emitted radiance Le at a point.
 //
@@ -48,6 +48,10 @@ struct MajorantSegment {
   float t0 = 0, t1 = 0;  // distances along the unit direction; t1 may be infinite
   Color sigmaMajorant;   // >= sigma_t everywhere in [t0, t1]
   Color sigmaControl;    // <= sigma_t everywhere in [t0, t1] (residual ratio tracking); 0 if unknown
+  // Set when the medium is exactly these coefficients all over [t0, t1] (sigma_t =
+  // sigmaMajorant = sigmaControl): the estimators then take them instead of calling at(),
+  // and transmittance is closed-form. A ray-marched grid hands back one per step.
+  const MediumProperties* uniform = nullptr;
 };
 
 // Receives the segments of a ray one by one; returning false stops the walk.

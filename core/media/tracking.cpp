@@ -33,7 +33,7 @@ Color transmittance(const Medium& medium, const Vec3f& origin, const Vec3f& dire
           T = Color(0.f);
           return false;
         }
-        MediumProperties mp = medium.at(origin + direction * t);
+        MediumProperties mp = s.uniform ? *s.uniform : medium.at(origin + direction * t);
         Color residual = mp.sigmaA + mp.sigmaS - s.sigmaControl;
         T *= Color(1.f) - residual / mu;
         if (maxComponent(T) < 0.05f) {  // Russian roulette: unbiased, bounds the work
@@ -70,7 +70,7 @@ bool sampleFreeFlight(const Medium& medium, const Vec3f& origin, const Vec3f& di
         return false;
       }
       Vec3f p = origin + direction * t;
-      MediumProperties mp = medium.at(p);
+      MediumProperties mp = s.uniform ? *s.uniform : medium.at(p);
       if (emits) radiance += beta * mp.sigmaA * mp.emission / mu;
       Color sigmaN = max(Color(mu) - mp.sigmaA - mp.sigmaS, Color(0.f));
       float ws = channelMean(beta * mp.sigmaS), wn = channelMean(beta * sigmaN);

@@ -11,7 +11,7 @@
 //   color2  colour at t = 1 (default 1)
 #include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
-#include "plugins/textures/noise.h"
+#include "core/textures/noise.h"
 #include "plugins/textures/solid.h"
 
 namespace lancer::textures {

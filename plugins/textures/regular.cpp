@@ -23,7 +23,7 @@
 
 #include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
-#include "plugins/textures/noise.h"
+#include "core/textures/noise.h"
 #include "plugins/textures/solid.h"
 
 namespace lancer::textures {

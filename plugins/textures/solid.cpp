@@ -5,7 +5,7 @@
 
 #include "core/geometry/shape.h"
 #include "core/params/params.h"
-#include "plugins/textures/noise.h"
+#include "core/textures/noise.h"
 
 namespace lancer::textures {
 

@@ -6,7 +6,7 @@
 
 #include "core/integrators/shading.h"
 #include "core/materials/bump.h"
-#include "plugins/textures/noise.h"
+#include "core/textures/noise.h"
 #include "test_helpers.h"
 
 using namespace lancer;
@@ -175,7 +175,7 @@ TEST_CASE("Bump.SolidTextureHeightFollowsItsGradientAlongTheSurface") {
       float dFdu, dFdv;
       heightDerivatives(*texture, heightScale, q, dFdu, dFdv);
       Vec3f gradient;
-      textures::noise::perlin(q.objectP * 4.0f, gradient);
+      noise::perlin(q.objectP * 4.0f, gradient);
       Vec3f gradT = gradient * (0.5f * 4.0f);  // d t / d objectP
       float expectU = heightScale * dot(gradT, toObject(q.dpdu));
       float expectV = heightScale * dot(gradT, toObject(q.dpdv));

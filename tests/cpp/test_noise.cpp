@@ -1,4 +1,4 @@
-// Perlin gradient noise (plugins/textures/noise.cpp, compiled into this test) and the solid
+// Perlin gradient noise (core/textures/noise.cpp, compiled into this test) and the solid
 // textures of the textures plugin (built through the registry from small dicts): range,
 // mean, lattice zeros, the analytic gradient, octave clamping, each type's range, the
 // seed's "regular" formula, the exact derivatives of "waves", and parameter errors.
@@ -7,12 +7,12 @@
 #include <cstdio>
 #include <random>
 
+#include "core/textures/noise.h"
 #include "core/textures/texture.h"
-#include "plugins/textures/noise.h"
 #include "test_helpers.h"
 
 using namespace lancer;
-namespace noise = lancer::textures::noise;
+namespace noise = lancer::noise;
 
 namespace {
 

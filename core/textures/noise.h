@@ -1,5 +1,6 @@
 // Perlin gradient noise in 3D and its fractal sums, for the solid textures (seed 3.6.4,
-// docs/textures.md "Solid textures"). Written for lancer (not taken from a library).
+// docs/textures.md "Solid textures") and the volumes plugin's procedural grids. Written
+// for lancer (not taken from a library).
 //
 // perlin(p): Perlin's gradient noise (1985, with the quintic fade and the edge gradients
 // of his 2002 "improved noise"). Each integer lattice point gets a pseudo-random gradient
@@ -32,7 +33,7 @@
 
 #include "core/math/vec.h"
 
-namespace lancer::textures::noise {
+namespace lancer::noise {
 
 constexpr uint64_t kPermutationSeed = 0x6c616e6365723336ULL;  // "lancer36"
 constexpr float kRawBound = 1.0375f;                          // see above: max |raw| <= 1.037
@@ -63,4 +64,4 @@ constexpr float kMeanAbsPerlin = 0.2156f;
 // o_i = i * kOctaveOffset.
 constexpr Vec3f kOctaveOffset{0.3719f, 0.6143f, 0.2891f};
 
-}  // namespace lancer::textures::noise
+}  // namespace lancer::noise

@@ -1,4 +1,4 @@
-#include "plugins/textures/noise.h"
+#include "core/textures/noise.h"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 
 #include "core/sampling/sample_stream.h"
 
-namespace lancer::textures::noise {
+namespace lancer::noise {
 
 namespace {
 
@@ -139,4 +139,4 @@ float turbulence(const Vec3f& p, int octaves, float lacunarity, float gain, floa
   return sum;
 }
 
-}  // namespace lancer::textures::noise
+}  // namespace lancer::noise

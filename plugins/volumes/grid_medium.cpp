@@ -1,0 +1,265 @@
+// The grid medium (see grid_medium.h for its keys and maths).
+#include "plugins/volumes/grid_medium.h"
+
+#include <openvdb/tools/Interpolation.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "core/effects/effects.h"
+#include "core/geometry/shape.h"  // readTransform
+#include "core/params/params.h"
+#include "core/plugin/build_context.h"
+#include "plugins/volumes/blackbody.h"
+#include "plugins/volumes/majorant_grid.h"
+#include "plugins/volumes/vdb_file.h"
+
+namespace lancer {
+
+namespace {
+
+thread_local uint64_t tlsDensityLookups = 0;
+
+// A grid placed in the scene: world point -> continuous index -> trilinear sample.
+class PlacedGrid {
+ public:
+  PlacedGrid() = default;
+  PlacedGrid(openvdb::FloatGrid::ConstPtr grid, const Transform& toWorld) : grid_(std::move(grid)) {
+    // OpenVDB's matrices act on row vectors (p' = p M, translation in the last row);
+    // lancer's Transform is row-major acting on columns: the transpose.
+    openvdb::Mat4d m = grid_->transform().baseMap()->getAffineMap()->getMat4();
+    std::array<double, 16> rowMajor;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) rowMajor[r * 4 + c] = m(c, r);
+    indexToWorld_ = toWorld * Transform(rowMajor);
+    worldToIndex_ = indexToWorld_.inverse();
+  }
+  explicit operator bool() const { return grid_ != nullptr; }
+  const openvdb::FloatGrid& grid() const { return *grid_; }
+  const Transform& worldToIndex() const { return worldToIndex_; }
+  const Transform& indexToWorld() const { return indexToWorld_; }
+  // An accessor not registered with the tree (no lock, no registry): one per lookup, so
+  // that lookups from any thread are safe; the eight voxels of one sample share its cache.
+  float sampleIndex(const openvdb::Vec3d& index) const {
+    auto accessor = grid_->getConstUnsafeAccessor();
+    return openvdb::tools::BoxSampler::sample(accessor, index);
+  }
+  float sampleWorld(const Vec3f& p) const {
+    Vec3d q = worldToIndex_.point(Vec3d(p));
+    return sampleIndex(openvdb::Vec3d(q.x, q.y, q.z));
+  }
+
+ private:
+  openvdb::FloatGrid::ConstPtr grid_;
+  Transform indexToWorld_, worldToIndex_;
+};
+
+openvdb::Vec3d toVdb(const Vec3d& v) {
+  return {v.x, v.y, v.z};
+}
+
+class GridMedium final : public Medium {
+ public:
+  GridMedium(VolumeGrids grids, GridMediumOptions options)
+      : options_(std::move(options)),
+        density_(grids.density, options_.toWorld),
+        majorants_(*grids.density, options_.majorantCell, options_.residualRatio && !options_.rayMarch),
+        source_(grids.source) {
+    if (grids.temperature) temperature_ = PlacedGrid(grids.temperature, options_.toWorld);
+    if (grids.emission) emission_ = PlacedGrid(grids.emission, options_.toWorld);
+    sigmaTPerDensity_ = (options_.sigmaA + options_.sigmaS) * options_.scale;
+    Vec3d unit = density_.indexToWorld().vector(Vec3d(1, 0, 0));
+    voxelSize_ = float(length(unit));
+    emits_ = (temperature_ || emission_) && !isBlack(options_.sigmaA) && options_.scale > 0;
+  }
+
+  void majorants(const Vec3f& origin, const Vec3f& direction, float tMax,
+                 MajorantVisitor& visitor) const override {
+    if (isBlack(sigmaTPerDensity_)) return;
+    const Transform& toIndex = density_.worldToIndex();
+    openvdb::Vec3d o = toVdb(toIndex.point(Vec3d(origin))), d = toVdb(toIndex.vector(Vec3d(direction)));
+    double t0, t1;
+    // Clipping first: an empty grid, or a ray that misses the box, costs no lookup, and
+    // a semi-infinite ray walks only the cells it crosses.
+    if (!majorants_.clip(o, d, std::isfinite(tMax) ? double(tMax) : 1e30, t0, t1)) return;
+    if (options_.rayMarch) return march(o, d, t0, t1, visitor);
+    MajorantSegment s;
+    if (options_.globalMajorant) {
+      s.t0 = float(t0);
+      s.t1 = float(t1);
+      s.sigmaMajorant = sigmaTPerDensity_ * majorants_.globalMaximum();
+      visitor.visit(s);
+      return;
+    }
+    majorants_.walk(o, d, t0, t1, [&](double ta, double tb, float maxDensity, float minDensity) {
+      s.t0 = float(ta);
+      s.t1 = float(tb);
+      s.sigmaMajorant = sigmaTPerDensity_ * maxDensity;
+      s.sigmaControl = sigmaTPerDensity_ * minDensity;
+      return visitor.visit(s);
+    });
+  }
+
+  MediumProperties at(const Vec3f& p) const override {
+    ++tlsDensityLookups;
+    float d = std::max(density_.sampleWorld(p), 0.f);
+    MediumProperties mp;
+    mp.sigmaA = options_.sigmaA * (options_.scale * d);
+    mp.sigmaS = options_.sigmaS * (options_.scale * d);
+    if (emits_ && d > 0) mp.emission = emissionAt(p);
+    return mp;
+  }
+  const PhaseFunction& phase() const override { return *options_.phase; }
+  bool scatters() const override { return !isBlack(options_.sigmaS) && options_.scale > 0; }
+  bool emits() const override { return emits_; }
+
+  std::string describe() const override {
+    openvdb::Coord n = majorants_.dims();
+    char buf[512];
+    std::snprintf(
+        buf, sizeof buf,
+        "grid from %s: %llu active voxels of %g, density x %g, sigma_a %g %g %g, sigma_s %g %g %g per unit, "
+        "%s, %s%s",
+        source_.c_str(), (unsigned long long)density_.grid().activeVoxelCount(), voxelSize_, options_.scale,
+        options_.sigmaA.x, options_.sigmaA.y, options_.sigmaA.z, options_.sigmaS.x, options_.sigmaS.y,
+        options_.sigmaS.z, options_.phase->describe().c_str(),
+        options_.rayMarch ? ("ray marched, step " + fmt(options_.stepVoxels) + " voxels").c_str()
+        : options_.globalMajorant
+            ? "one global majorant"
+            : ("majorant grid " + std::to_string(n.x()) + "x" + std::to_string(n.y()) + "x" +
+               std::to_string(n.z()) + " of " + std::to_string(majorants_.cellVoxels()) + " voxels")
+                  .c_str(),
+        emits_ ? ", emits" : "");
+    return buf;
+  }
+
+  const MajorantGrid& majorantGrid() const { return majorants_; }
+
+  void declareEffects(EffectsBuilder& b, const std::string& where) const override {
+    std::string how;
+    if (options_.rayMarch) {
+      how = "fixed-step ray marching, " + fmt(options_.stepVoxels) +
+            " voxels a step (biased: the midpoint rule)";
+    } else {
+      openvdb::Coord n = majorants_.dims();
+      how = options_.globalMajorant
+                ? "delta tracking against one global majorant"
+                : "delta tracking against a " + std::to_string(n.x()) + "x" + std::to_string(n.y()) + "x" +
+                      std::to_string(n.z()) + " majorant grid (DDA)";
+      how += options_.residualRatio ? ", residual ratio tracking on shadow rays"
+                                    : ", ratio tracking on shadow rays";
+    }
+    b.request("media", "{}: " + how + (emits_ ? ", emission" : ""), "'" + name + "' " + where);
+  }
+
+ private:
+  static std::string fmt(float v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return b;
+  }
+
+  Color emissionAt(const Vec3f& p) const {
+    Color le(0.f);
+    if (emission_) le += options_.emission * std::max(emission_.sampleWorld(p), 0.f);
+    if (temperature_) {
+      float kelvin = temperature_.sampleWorld(p) * options_.temperatureScale + options_.temperatureOffset;
+      le += blackbodyRadiance(kelvin) * options_.blackbodyScale;
+    }
+    return le;
+  }
+
+  // The biased baseline: steps of stepVoxels (in index units, so t advances by
+  // step / |d|), each a uniform segment with the coefficients at its midpoint.
+  void march(const openvdb::Vec3d& o, const openvdb::Vec3d& d, double t0, double t1,
+             MajorantVisitor& visitor) const {
+    const double dt = options_.stepVoxels / d.length();
+    MediumProperties props;
+    MajorantSegment s;
+    s.uniform = &props;
+    for (double t = t0; t < t1; t += dt) {
+      double end = std::min(t + dt, t1), mid = 0.5 * (t + end);
+      ++tlsDensityLookups;
+      float density = std::max(density_.sampleIndex(o + d * mid), 0.f);
+      if (!(density > 0)) continue;
+      props.sigmaA = options_.sigmaA * (options_.scale * density);
+      props.sigmaS = options_.sigmaS * (options_.scale * density);
+      if (emits_) {
+        Vec3d world =
+            density_.indexToWorld().point(Vec3d((o + d * mid).x(), (o + d * mid).y(), (o + d * mid).z()));
+        props.emission = emissionAt(Vec3f(world));
+      }
+      s.t0 = float(t);
+      s.t1 = float(end);
+      s.sigmaMajorant = s.sigmaControl = props.sigmaA + props.sigmaS;
+      if (!visitor.visit(s)) return;
+    }
+  }
+
+  GridMediumOptions options_;
+  PlacedGrid density_, temperature_, emission_;
+  MajorantGrid majorants_;
+  std::string source_;
+  Color sigmaTPerDensity_;
+  float voxelSize_ = 1;
+  bool emits_ = false;
+};
+
+}  // namespace
+
+uint64_t densityLookupsOnThisThread() {
+  return tlsDensityLookups;
+}
+
+GridMediumOptions readGridMediumOptions(const Params& params) {
+  GridMediumOptions o;
+  o.scale = float(params.nonNegative("scale", 1.0));
+  o.sigmaA = params.color("sigma_a", Color(0.f));
+  o.sigmaS = params.color("sigma_s", Color(1.f));
+  o.emission = params.color("emission", Color(1.f));
+  o.temperatureScale = float(params.nonNegative("temperature_scale", 1.0));
+  o.temperatureOffset = float(params.number("temperature_offset", 0.0));
+  o.blackbodyScale = float(params.nonNegative("blackbody_scale", 1.0));
+  o.phase = readPhaseFunction(params, "phase");
+  o.toWorld = readTransform(params, "transform");
+  if (o.toWorld.determinant() == 0) params.fail("transform", "is singular (determinant 0)");
+  o.globalMajorant = params.choice("majorant", {"grid", "global"}, "grid") == "global";
+  o.majorantCell = params.integer("majorant_cell", 8, 1);
+  if (o.majorantCell > 4096) params.fail("majorant_cell", "must be at most 4096 voxels");
+  o.residualRatio =
+      params.choice("shadow_tracking", {"residual_ratio", "ratio"}, "residual_ratio") == "residual_ratio";
+  o.rayMarch = params.choice("integration", {"tracking", "ray_march"}, "tracking") == "ray_march";
+  o.stepVoxels = float(params.positive("step", 0.5));
+  if (params.has("step") && !o.rayMarch)
+    params.fail("step", "is the ray-march step: set \"integration\": \"ray_march\"");
+  return o;
+}
+
+std::unique_ptr<Medium> makeGridMedium(VolumeGrids grids, GridMediumOptions options, const Params& params,
+                                       BuildContext& context) {
+  if (!grids.density) params.fail("", "has no density grid");
+  for (const openvdb::FloatGrid::ConstPtr* g : {&grids.density, &grids.temperature, &grids.emission}) {
+    if (!*g) continue;
+    std::string problem = checkRenderableGrid(**g);
+    if (!problem.empty()) params.fail("", "grid '" + (*g)->getName() + "': " + problem);
+  }
+  if (grids.density->background() != 0)
+    params.fail("", "density grid '" + grids.density->getName() + "' has background " +
+                        std::to_string(grids.density->background()) +
+                        "; lancer's media are empty outside their grids (background 0)");
+  context.reserveMemory(params, "", MajorantGrid::bytesFor(*grids.density, options.majorantCell),
+                        "majorant grid");
+  auto start = std::chrono::steady_clock::now();
+  auto medium = std::make_unique<GridMedium>(std::move(grids), std::move(options));
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const MajorantGrid& majorants = medium->majorantGrid();
+  openvdb::Coord n = majorants.dims();
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%s: majorant grid %dx%dx%d cells of %d voxels built in %.3f s",
+                params.path().c_str(), n.x(), n.y(), n.z(), majorants.cellVoxels(), seconds);
+  context.note(buf);
+  return medium;
+}
+
+}  // namespace lancer

@@ -1,0 +1,32 @@
+// Reading float grids from a .vdb file through OpenVDB, with the checks that keep a bad
+// file to one clear line: the file's magic number, a grid name that is missing (the
+// message lists the file's grids), a grid that is not a float grid, a non-linear or
+// non-uniform voxel transform, non-finite voxel values, and OpenVDB's own exceptions
+// (a truncated or corrupt file) turned into lancer::Error.
+#pragma once
+#include <openvdb/openvdb.h>
+
+#include <string>
+#include <vector>
+
+namespace lancer {
+
+// Calls openvdb::initialize() once per process (registers the grid types; thread-safe).
+void initializeOpenVdb();
+
+struct VdbGridRequest {
+  std::string name;  // the grid's name in the file
+  std::string key;   // the scene key that named it ("density_grid"), for messages
+};
+
+// The grids of `bytes` (a whole .vdb file) named by `requests`, in that order. Errors:
+// lancer::Error("DISPLAYNAME: message"), with the key for a grid's own problems
+// ("DISPLAYNAME: density_grid: no grid 'dens' (the file has: density, temperature)").
+std::vector<openvdb::FloatGrid::Ptr> readVdbGrids(const std::string& bytes, const std::string& displayName,
+                                                  const std::vector<VdbGridRequest>& requests);
+
+// Checks that a grid can be rendered: a linear transform with cubic voxels, finite values.
+// Returns "" or the problem ("voxels are not cubic (0.1 x 0.1 x 0.2)").
+std::string checkRenderableGrid(const openvdb::FloatGrid& grid);
+
+}  // namespace lancer

@@ -1,0 +1,393 @@
+// The volumes plugin's grid medium (plugins/volumes, linked here as lancer_volumes):
+//
+//   - VdbMedium.SlabTransmittanceIsBeerLambert: a slab of 20 voxels of density 1 (its
+//     trilinear ramps at the faces add half a voxel each: 20 voxels of optical length) has
+//     T = exp(-sigma_t d), by residual ratio tracking, plain ratio tracking and ray
+//     marching, through and from inside. Control: exp(-sigma_t (d + 1 voxel)) is rejected.
+//   - MajorantGrid.BoundsTheTrilinearDensity: random grids (negative values, inactive
+//     values, tiles), cell sizes 1-5, random rays: everywhere along the ray the density is
+//     within [control, majorant] of the segment holding it, and 0 between segments.
+//     Control: the cells' maxima without the one-voxel dilation are exceeded somewhere.
+//   - VdbMedium.TrackingIsUnbiased: in a smooth heterogeneous grid, ratio and residual
+//     ratio tracking, and the scattering probability of delta tracking (1 - T for a white
+//     medium), agree with ray marching at a tiny step (0.01 voxel) within 4 standard
+//     errors. Control: a 10% denser reference is rejected.
+//   - VdbMedium.MissesAndEmptyGridsCostNoLookup: counted density lookups: none for rays that
+//     miss or end before the box, nor for an empty grid and a semi-infinite ray, nor for
+//     residual ratio tracking where its control is exact; plain ratio tracking there does.
+//   - VdbMedium.DenseGridsStayFinite: density 1e8: T = 0, flights end at the entry.
+//   - Blackbody.*: Planck's law integrates to sigma T^4 / pi; the colours' chromaticities
+//     lie on the Planckian locus (published CIE 1931 values) within 0.005 (the
+//     Gaussian fit of the colour-matching functions is off by 0.0044 at 1500 K).
+//   - VdbFile.*: the one-line messages of bad files and grids.
+#include <openvdb/io/Stream.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Interpolation.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/media/tracking.h"
+#include "core/params/params.h"
+#include "core/plugin/build_context.h"
+#include "plugins/volumes/blackbody.h"
+#include "plugins/volumes/grid_medium.h"
+#include "plugins/volumes/majorant_grid.h"
+#include "plugins/volumes/vdb_file.h"
+
+using namespace lancer;
+
+namespace {
+
+openvdb::FloatGrid::Ptr makeGrid(double voxel) {
+  initializeOpenVdb();
+  auto grid = openvdb::FloatGrid::create(0.f);
+  grid->setName("density");
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
+  return grid;
+}
+
+std::unique_ptr<Medium> mediumOf(openvdb::FloatGrid::Ptr grid, const Json& keys) {
+  Params params(keys, "test.json", "media.m");
+  BuildContext context("test.json", ".");
+  VolumeGrids grids;
+  grids.density = grid;
+  grids.source = "test";
+  auto medium = makeGridMedium(grids, readGridMediumOptions(params), params, context);
+  params.finish();
+  return medium;
+}
+
+struct Estimate {
+  double mean = 0, stderror = 0;
+};
+
+template <typename F>
+Estimate average(int n, F&& sample) {
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < n; ++i) {
+    double v = sample(i);
+    sum += v;
+    sum2 += v * v;
+  }
+  double mean = sum / n;
+  return {mean, std::sqrt(std::max(sum2 / n - mean * mean, 0.0) / n)};
+}
+
+Estimate meanTransmittance(const Medium& m, Vec3f o, Vec3f d, float tMax, int n) {
+  return average(n, [&](int i) {
+    SampleStream s(7, uint64_t(i), 0);
+    return double(transmittance(m, o, d, tMax, s).x);
+  });
+}
+
+}  // namespace
+
+TEST_CASE("VdbMedium.SlabTransmittanceIsBeerLambert") {
+  auto grid = makeGrid(0.1);
+  grid->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(19)), 1.f, true);
+  const double sigmaT = 0.5;  // scale 1, sigma_a 0.3 + sigma_s 0.2
+  // Along x through voxel centres y = z = 9.5 voxels: index -1 .. 20 crossed.
+  const Vec3f origin(-1.f, 0.95f, 0.95f), dir(1, 0, 0);
+  const double through = std::exp(-sigmaT * 2.0), inside = std::exp(-sigmaT * 1.0);
+  const double control = std::exp(-sigmaT * 2.1);
+  for (const char* tracking : {"residual_ratio", "ratio"}) {
+    INFO(tracking);
+    auto m = mediumOf(grid, Json{{"sigma_a", 0.3}, {"sigma_s", 0.2}, {"shadow_tracking", tracking}});
+    Estimate all = meanTransmittance(*m, origin, dir, 1e30f, 40000);
+    CHECK(std::abs(all.mean - through) < 4 * all.stderror + 1e-5);
+    CHECK(std::abs(all.mean - control) > 4 * all.stderror + 1e-5);
+    // From x = 0.5 to 1.5 (voxels 5 to 15), all inside the plateau.
+    Estimate part = meanTransmittance(*m, Vec3f(0.5f, 0.95f, 0.95f), dir, 1.0f, 4000);
+    CHECK(std::abs(part.mean - inside) < 4 * part.stderror + 1e-5);
+  }
+  auto marched =
+      mediumOf(grid, Json{{"sigma_a", 0.3}, {"sigma_s", 0.2}, {"integration", "ray_march"}, {"step", 0.5}});
+  SampleStream s(1, 0, 0);
+  CHECK(transmittance(*marched, origin, dir, 1e30f, s).x == Approx(through).epsilon(1e-4));
+  CHECK(transmittance(*marched, Vec3f(0.5f, 0.95f, 0.95f), dir, 1.0f, s).x == Approx(inside).epsilon(1e-4));
+}
+
+TEST_CASE("MajorantGrid.BoundsTheTrilinearDensity") {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(0, 1);
+  int undilatedViolations = 0, checked = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    auto grid = makeGrid(1.0);
+    auto acc = grid->getAccessor();
+    for (int n = 0; n < 300; ++n) {
+      openvdb::Coord c(int(u(rng) * 12), int(u(rng) * 12), int(u(rng) * 12));
+      float v = float(u(rng) * 2 - 0.3);  // some negative: clamped at 0
+      acc.setValue(c, v);
+      if (u(rng) < 0.2) acc.setValueOff(c);  // inactive but non-zero: samplers still read it
+    }
+    if (trial % 4 == 0) grid->tree().addTile(1, openvdb::Coord(16, 0, 0), 0.7f, true);  // an 8^3 tile
+    int cell = 1 + trial % 5;
+    MajorantGrid majorants(*grid, cell, true);
+    auto sampler = grid->getConstAccessor();
+    auto density = [&](const openvdb::Vec3d& q) {
+      return std::max(openvdb::tools::BoxSampler::sample(sampler, q), 0.f);
+    };
+    for (int r = 0; r < 200; ++r) {
+      openvdb::Vec3d o(u(rng) * 40 - 10, u(rng) * 40 - 10, u(rng) * 40 - 10);
+      openvdb::Vec3d target(u(rng) * 26 - 1, u(rng) * 14 - 1, u(rng) * 14 - 1);
+      openvdb::Vec3d d = (target - o);
+      d.normalize();
+      if (r % 7 == 0) d = openvdb::Vec3d(1, 0, 0);  // axis-aligned rays
+      double t0, t1;
+      if (!majorants.clip(o, d, 1e30, t0, t1)) continue;
+      std::vector<std::array<double, 4>> segments;
+      majorants.walk(o, d, t0, t1, [&](double a, double b, float mx, float mn) {
+        segments.push_back({a, b, mx, mn});
+        return true;
+      });
+      for (int k = 0; k < 300; ++k) {
+        // Around the clipped range too (t >= 0: the ray starts at its origin).
+        double t = std::max(0.0, t0 - 1) + (t1 + 1 - std::max(0.0, t0 - 1)) * u(rng);
+        openvdb::Vec3d q = o + d * t;
+        float value = density(q);
+        const std::array<double, 4>* in = nullptr;
+        for (const auto& s : segments)
+          if (t >= s[0] && t <= s[1]) in = &s;
+        ++checked;
+        if (!in) {
+          REQUIRE(value == 0.f);
+          continue;
+        }
+        REQUIRE(value <= (*in)[2] * (1 + 1e-6) + 1e-7);
+        REQUIRE(value >= (*in)[3] * (1 - 1e-6) - 1e-7);
+        // The control: the maximum over the cell's own voxels, not dilated.
+        openvdb::Vec3d c = (q - majorants.boxMin()) / cell;
+        openvdb::Coord lo = openvdb::Coord::floor(majorants.boxMin()) +
+                            openvdb::Coord(int(std::floor(c.x())) * cell, int(std::floor(c.y())) * cell,
+                                           int(std::floor(c.z())) * cell);
+        float own = 0;
+        for (int z = 0; z < cell; ++z)
+          for (int y = 0; y < cell; ++y)
+            for (int x = 0; x < cell; ++x)
+              own = std::max(own, sampler.getValue(lo + openvdb::Coord(x, y, z)));
+        if (value > own * (1 + 1e-6) + 1e-7) ++undilatedViolations;
+      }
+    }
+  }
+  CHECK(checked > 100000);
+  CHECK(undilatedViolations > 100);
+}
+
+TEST_CASE("VdbMedium.TrackingIsUnbiased") {
+  auto grid = makeGrid(0.05);
+  auto acc = grid->getAccessor();
+  for (int k = 0; k < 24; ++k)
+    for (int j = 0; j < 24; ++j)
+      for (int i = 0; i < 24; ++i)
+        acc.setValue(openvdb::Coord(i, j, k),
+                     float(0.5 + 0.45 * std::sin(0.7 * i) * std::cos(0.4 * j + 0.3 * k)));
+  const Vec3f o(-0.2f, 0.31f, 0.52f);
+  const Vec3f d = normalize(Vec3f(1.f, 0.35f, 0.12f));
+  Json base{{"sigma_a", 0.0}, {"sigma_s", 1.5}};
+  Json fine = base;
+  fine["integration"] = "ray_march";
+  fine["step"] = 0.01;
+  SampleStream s0(1, 0, 0);
+  const double reference = transmittance(*mediumOf(grid, fine), o, d, 1e30f, s0).x;
+  Json denser = fine;
+  denser["scale"] = 1.1;
+  const double control = transmittance(*mediumOf(grid, denser), o, d, 1e30f, s0).x;
+  REQUIRE(reference > 0.2);
+  REQUIRE(reference < 0.8);
+  for (const char* tracking : {"residual_ratio", "ratio"}) {
+    INFO(tracking);
+    Json keys = base;
+    keys["shadow_tracking"] = tracking;
+    auto m = mediumOf(grid, keys);
+    Estimate t = meanTransmittance(*m, o, d, 1e30f, 20000);
+    CHECK(std::abs(t.mean - reference) < 4 * t.stderror);
+    CHECK(std::abs(t.mean - control) > 4 * t.stderror);
+  }
+  // Delta tracking: a white medium scatters with probability 1 - T.
+  auto m = mediumOf(grid, base);
+  Estimate scattered = average(20000, [&](int i) {
+    SampleStream s(3, uint64_t(i), 0);
+    Color beta(1.f), radiance(0.f);
+    MediumScattering ms;
+    bool hit = sampleFreeFlight(*m, o, d, 1e30f, s, beta, radiance, ms);
+    return hit ? double(beta.x) : 0.0;
+  });
+  CHECK(std::abs(scattered.mean - (1 - reference)) < 4 * scattered.stderror);
+  CHECK(std::abs(scattered.mean - (1 - control)) > 4 * scattered.stderror);
+}
+
+TEST_CASE("VdbMedium.MissesAndEmptyGridsCostNoLookup") {
+  auto grid = makeGrid(0.1);
+  grid->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(9)), 1.f, true);
+  auto m = mediumOf(grid, Json{{"sigma_s", 1.0}});
+  SampleStream s(1, 0, 0);
+  uint64_t before = densityLookupsOnThisThread();
+  // Passes beside the box (voxels 0-9 of 0.1, dilated by one: -0.1 .. 1.0).
+  CHECK(transmittance(*m, Vec3f(-5, 1.01f, 0.5f), Vec3f(1, 0, 0), 1e30f, s).x == 1.f);
+  CHECK(transmittance(*m, Vec3f(-5, 1.5f, 0.5f), Vec3f(1, 0, 0), 1e30f, s).x == 1.f);
+  Color beta(1.f), radiance(0.f);
+  MediumScattering ms;
+  CHECK_FALSE(sampleFreeFlight(*m, Vec3f(0.5f, 0.5f, -5), Vec3f(0, 1, 0), 1e30f, s, beta, radiance, ms));
+  // Ends before the box.
+  CHECK(transmittance(*m, Vec3f(-5, 0.5f, 0.5f), Vec3f(1, 0, 0), 4.5f, s).x == 1.f);
+  CHECK(densityLookupsOnThisThread() == before);
+  // Rays inside a cube's plateau (x from voxel 8 to 22 of 0-31 at y = z = 11: cells of 8 whose dilations
+  // stay inside it) cost residual ratio tracking no lookup, its control being exact there;
+  // plain ratio tracking looks up (the control of the count).
+  auto wide = makeGrid(0.1);
+  wide->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(31)), 1.f, true);
+  auto residual = mediumOf(wide, Json{{"sigma_s", 1.0}});
+  auto ratio = mediumOf(wide, Json{{"sigma_s", 1.0}, {"shadow_tracking", "ratio"}});
+  uint64_t residualLookups = 0, ratioLookups = 0;
+  for (int i = 0; i < 100; ++i) {
+    uint64_t a = densityLookupsOnThisThread();
+    CHECK(transmittance(*residual, Vec3f(0.8f, 1.1f, 1.1f), Vec3f(1, 0, 0), 1.4f, s).x ==
+          Approx(std::exp(-1.4)).epsilon(1e-5));
+    uint64_t b = densityLookupsOnThisThread();
+    transmittance(*ratio, Vec3f(0.8f, 1.1f, 1.1f), Vec3f(1, 0, 0), 1.4f, s);
+    residualLookups += b - a;
+    ratioLookups += densityLookupsOnThisThread() - b;
+  }
+  CHECK(residualLookups == 0);
+  CHECK(ratioLookups > 50);
+
+  // An empty grid with a semi-infinite ray: no lookup, no loop.
+  auto empty = mediumOf(makeGrid(0.1), Json{{"sigma_s", 1.0}});
+  uint64_t start = densityLookupsOnThisThread();
+  CHECK(transmittance(*empty, Vec3f(0, 0, 0), Vec3f(0, 0, 1), std::numeric_limits<float>::infinity(), s).x ==
+        1.f);
+  CHECK(densityLookupsOnThisThread() == start);
+}
+
+TEST_CASE("VdbMedium.DenseGridsStayFinite") {
+  auto grid = makeGrid(0.1);
+  grid->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(9)), 1.f, true);
+  for (const char* tracking : {"residual_ratio", "ratio"}) {
+    auto m = mediumOf(
+        grid, Json{{"sigma_a", 0.5}, {"sigma_s", 0.5}, {"scale", 1e8}, {"shadow_tracking", tracking}});
+    for (int i = 0; i < 100; ++i) {
+      SampleStream s(5, uint64_t(i), 0);
+      Color t = transmittance(*m, Vec3f(-1, 0.45f, 0.45f), Vec3f(1, 0, 0), 1e30f, s);
+      REQUIRE(std::isfinite(t.x));
+      REQUIRE(t.x == 0.f);
+      Color beta(1.f), radiance(0.f);
+      MediumScattering ms;
+      if (sampleFreeFlight(*m, Vec3f(-1, 0.45f, 0.45f), Vec3f(1, 0, 0), 1e30f, s, beta, radiance, ms)) {
+        REQUIRE(std::isfinite(beta.x));
+        REQUIRE(ms.p.x < -0.09f);  // within the first 1e-6 of the entry at -0.1
+      }
+    }
+  }
+}
+
+TEST_CASE("Blackbody.PlanckIntegratesToStefanBoltzmann") {
+  const double sigmaSB = 5.670374419e-8;
+  for (double kelvin : {1000.0, 3000.0, 6500.0}) {
+    // int_0^inf B dlambda = sigma T^4 / pi, on a log-spaced grid from 50 nm to 1 mm.
+    double sum = 0;
+    const int n = 20000;
+    const double a = std::log(50e-9), b = std::log(1e-3);
+    for (int i = 0; i < n; ++i) {
+      double l = std::exp(a + (b - a) * (i + 0.5) / n);
+      sum += planckRadiance(l, kelvin) * l * (b - a) / n;
+    }
+    CHECK(sum == Approx(sigmaSB * std::pow(kelvin, 4) / M_PI).epsilon(1e-4));
+  }
+}
+
+TEST_CASE("Blackbody.ColoursLieOnThePlanckianLocus") {
+  // CIE 1931 (x, y) of the Planckian locus (Wyszecki and Stiles).
+  struct Point {
+    double kelvin, x, y;
+  };
+  for (Point p : {Point{1500, 0.5857, 0.3931}, Point{2000, 0.5267, 0.4133}, Point{3000, 0.4369, 0.4041},
+                  Point{5000, 0.3451, 0.3516}, Point{6500, 0.3135, 0.3236}, Point{10000, 0.2807, 0.2884}}) {
+    INFO(p.kelvin);
+    Vec3d c = blackbodyXYZ(p.kelvin);
+    double x = c.x / (c.x + c.y + c.z), y = c.y / (c.x + c.y + c.z);
+    CHECK(std::abs(x - p.x) < 0.005);
+    CHECK(std::abs(y - p.y) < 0.005);
+    Vec3d hotter = blackbodyXYZ(p.kelvin * 1.25);  // control
+    CHECK(std::abs(hotter.x / (hotter.x + hotter.y + hotter.z) - p.x) > 0.005);
+  }
+  // The scale: luminance 1 at 1500 K, and the white point near 6500 K.
+  Color at1500 = blackbodyRadiance(1500);
+  CHECK(0.2126 * at1500.x + 0.7152 * at1500.y + 0.0722 * at1500.z == Approx(1).epsilon(0.02));
+  Color white = blackbodyRadiance(6500);
+  CHECK(white.x / white.z == Approx(1).epsilon(0.05));
+  CHECK(blackbodyRadiance(400).x == 0.f);
+  CHECK(blackbodyRadiance(std::nanf("")).x == 0.f);
+}
+
+namespace {
+
+std::string vdbBytes(const openvdb::GridPtrVec& grids) {
+  std::ostringstream out(std::ios_base::binary);
+  openvdb::io::Stream(out).write(grids);
+  return out.str();
+}
+
+std::string errorOf(const std::string& bytes, const std::string& grid) {
+  try {
+    readVdbGrids(bytes, "t.vdb", {{grid, "density_grid"}});
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("VdbFile.ReadsGridsAndRefusesBadOnes") {
+  auto density = makeGrid(0.1);
+  density->tree().setValue(openvdb::Coord(1, 2, 3), 0.5f);
+  auto temperature = makeGrid(0.1);
+  temperature->setName("temperature");
+  auto vector = openvdb::Vec3SGrid::create();
+  vector->setName("velocity");
+  std::string bytes = vdbBytes({density, temperature, vector});
+  auto grids =
+      readVdbGrids(bytes, "t.vdb", {{"density", "density_grid"}, {"temperature", "temperature_grid"}});
+  REQUIRE(grids.size() == 2);
+  CHECK(grids[0]->tree().getValue(openvdb::Coord(1, 2, 3)) == 0.5f);
+
+  CHECK(errorOf(bytes, "dens") ==
+        "t.vdb: density_grid: no grid 'dens' (the file has: density, temperature, velocity)");
+  CHECK(errorOf(bytes, "velocity") ==
+        "t.vdb: density_grid: grid 'velocity' is of type vec3s, expected float");
+  CHECK(errorOf("not a vdb file", "density") == "t.vdb: not an OpenVDB file (no 'VDB' magic number)");
+  std::string truncated = errorOf(bytes.substr(0, bytes.size() / 2), "density");
+  CHECK(truncated.rfind("t.vdb: cannot read the OpenVDB file (", 0) == 0);
+  CHECK(truncated.find('\n') == std::string::npos);
+
+  auto stretched = makeGrid(0.1);
+  stretched->setTransform(openvdb::math::Transform::createLinearTransform(
+      openvdb::math::Mat4d(0.1, 0., 0., 0., 0., 0.1, 0., 0., 0., 0., 0.2, 0., 0., 0., 0., 1.)));
+  stretched->tree().setValue(openvdb::Coord(0), 1.f);
+  CHECK(errorOf(vdbBytes({stretched}), "density") ==
+        "t.vdb: density_grid: grid 'density': voxels are not cubic (0.1 x 0.1 x 0.2); lancer renders uniform "
+        "voxels "
+        "only");
+  auto infinite = makeGrid(0.1);
+  infinite->tree().setValue(openvdb::Coord(4, 5, 6), std::numeric_limits<float>::infinity());
+  CHECK(errorOf(vdbBytes({infinite}), "density") ==
+        "t.vdb: density_grid: grid 'density': non-finite value at voxel (4, 5, 6)");
+}
+
+TEST_CASE("VdbMedium.RefusesABackgroundOtherThanZero") {
+  auto grid = openvdb::FloatGrid::create(0.5f);
+  grid->setName("density");
+  try {
+    mediumOf(grid, Json::object());
+    FAIL("accepted");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()) ==
+          "test.json: media.m: density grid 'density' has background 0.500000; lancer's media are empty "
+          "outside "
+          "their grids (background 0)");
+  }
+}
