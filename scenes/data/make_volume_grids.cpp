@@ -6,7 +6,7 @@
 //
 // cloud.vdb, grid "density": a cumulus-like ball, an ellipsoid squashed along y whose
 // edge is displaced by fractional Brownian motion (core/textures/noise.h):
-//   d(p) = clamp((1 - |p / (1, 0.62, 1)| + 0.55 fbm(2.3 p + o, 5 octaves)) / 0.12, 0, 1)
+//   d(p) = clamp((1 - |p / (1, 0.62, 1)| + 0.4 fbm(1.9 p + o, 5 octaves, gain 0.45)) / 0.06, 0, 1)
 // over [-1, 1]^3 (scene units), voxel 2/N.
 // plume.vdb, grids "density" and "temperature": a smoke plume rising from a burner at the
 // origin, radius r(y) = 0.08 + 0.22 y over y in [0, 1.5], its axis wandering by noise:
@@ -54,8 +54,8 @@ openvdb::FloatGrid::Ptr cloud(int n) {
         Vec3f p(float(-1 + (i + 0.5) * voxel), float(-1 + (j + 0.5) * voxel), float(-1 + (k + 0.5) * voxel));
         Vec3f q(p.x, p.y / 0.62f, p.z);
         float shape = 1 - std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
-        if (shape < -0.6f) continue;  // beyond the noise's reach (|0.55 fbm| < 0.6)
-        float d = clamp01((shape + 0.55f * lancer::noise::fbm(p * 2.3f + offset, 5, 2.0f, 0.5f)) / 0.12f);
+        if (shape < -0.8f) continue;  // beyond the noise's reach (|0.4 fbm| < 0.4 * 1.8)
+        float d = clamp01((shape + 0.4f * lancer::noise::fbm(p * 1.9f + offset, 5, 2.0f, 0.45f)) / 0.06f);
         if (d > 1e-4f) accessor.setValue(openvdb::Coord(i, j, k), d);
       }
   grid->pruneGrid();
