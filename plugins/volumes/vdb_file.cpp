@@ -4,12 +4,63 @@
 
 #include <cmath>
 #include <cstring>
+#include <istream>
+#include <memory>
 #include <mutex>
-#include <sstream>
+#include <streambuf>
 
 #include "core/error.h"
 
 namespace lancer {
+
+namespace {
+
+// The file's bytes as a stream that reads on past their end as zeros (up to a cap, then
+// end of file) and remembers that it did. OpenVDB 10's reader does not check every read:
+// on a truncated file it goes on with the bytes its buffers happened to hold (valgrind:
+// "conditional jump depends on uninitialised value" in its metadata and blosc readers),
+// so the same file gave different messages from run to run. With zeros it reads the same
+// thing every time, and a read past the end is reported as truncation, whatever OpenVDB
+// made of the zeros.
+class PaddedBuffer final : public std::streambuf {
+ public:
+  explicit PaddedBuffer(const std::string& bytes) : bytes_(bytes) {
+    char* begin = const_cast<char*>(bytes_.data());
+    setg(begin, begin, begin + bytes_.size());
+  }
+  bool overran() const { return padded_ > 0; }
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    if (padded_ >= kPaddingCap) return traits_type::eof();
+    padded_ += sizeof zeros_;
+    setg(zeros_, zeros_, zeros_ + sizeof zeros_);
+    return 0;
+  }
+  pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
+    // Only where the reader stands (tellg) and seeks within the file proper.
+    if (padded_ > 0) return pos_type(off_type(-1));
+    off_type base = dir == std::ios_base::beg   ? 0
+                    : dir == std::ios_base::cur ? gptr() - eback()
+                                                : off_type(bytes_.size());
+    return seekpos(pos_type(base + off), std::ios_base::in);
+  }
+  pos_type seekpos(pos_type pos, std::ios_base::openmode) override {
+    if (padded_ > 0 || pos < 0 || size_t(pos) > bytes_.size()) return pos_type(off_type(-1));
+    char* begin = const_cast<char*>(bytes_.data());
+    setg(begin, begin + off_type(pos), begin + bytes_.size());
+    return pos;
+  }
+
+ private:
+  static constexpr uint64_t kPaddingCap = uint64_t(64) << 20;
+  const std::string& bytes_;
+  char zeros_[65536] = {};
+  uint64_t padded_ = 0;
+};
+
+}  // namespace
 
 void initializeOpenVdb() {
   static std::once_flag once;
@@ -47,35 +98,38 @@ std::vector<openvdb::FloatGrid::Ptr> readVdbGrids(const std::string& bytes, cons
   if (magic != kMagic) throw Error(displayName + ": not an OpenVDB file (no 'VDB' magic number)");
 
   openvdb::GridPtrVecPtr grids;
+  auto buffer = std::make_unique<PaddedBuffer>(bytes);
   try {
-    std::istringstream stream(bytes, std::ios_base::binary);
+    std::istream stream(buffer.get());
     openvdb::io::Stream reader(stream, /*delayLoad=*/false);
     grids = reader.getGrids();
   } catch (const std::exception& e) {
-    // OpenVDB's messages carry no file name, and may span lines.
-    std::string message = e.what();
-    for (char& c : message)
-      if (c == '\n' || c == '\r') c = ' ';
-    throw Error(displayName + ": cannot read the OpenVDB file (" + message + ")");
+    if (buffer->overran()) throw Error(displayName + ": the OpenVDB file is truncated");
+    // OpenVDB's messages carry no file name, and may span lines (Error makes them one).
+    throw Error(displayName + ": cannot read the OpenVDB file (" + e.what() + ")");
   }
+  if (buffer->overran()) throw Error(displayName + ": the OpenVDB file is truncated");
+  if (!grids) throw Error(displayName + ": cannot read the OpenVDB file (no grids)");
   std::vector<openvdb::FloatGrid::Ptr> out;
   for (const VdbGridRequest& request : requests) {
     openvdb::GridBase::Ptr found;
     std::string names;
     for (const auto& grid : *grids) {
-      names += (names.empty() ? "" : ", ") + grid->getName();
+      names += (names.empty() ? "" : ", ") + quotedToken(grid->getName());
       if (!found && grid->getName() == request.name) found = grid;
     }
-    std::string where = displayName + ": " + request.key + ": ";
+    std::string where = displayName + ": ", name = quotedToken(request.name);
     if (!found)
-      throw Error(where + "no grid '" + request.name +
-                  "' (the file has: " + (names.empty() ? "no grids" : names) + ")");
+      throw VdbGridError(
+          where + "no grid " + name + " (the file has: " + (names.empty() ? "no grids" : names) + ")",
+          request.key);
     auto floatGrid = openvdb::gridPtrCast<openvdb::FloatGrid>(found);
     if (!floatGrid)
-      throw Error(where + "grid '" + request.name + "' is of type " + found->valueType() +
-                  ", expected float");
+      throw VdbGridError(
+          where + "grid " + name + " is of type " + quotedToken(found->valueType()) + ", expected float",
+          request.key);
     std::string problem = checkRenderableGrid(*floatGrid);
-    if (!problem.empty()) throw Error(where + "grid '" + request.name + "': " + problem);
+    if (!problem.empty()) throw VdbGridError(where + "grid " + name + ": " + problem, request.key);
     out.push_back(floatGrid);
   }
   return out;

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
+
 namespace lancer {
 
 // Calls openvdb::initialize() once per process (registers the grid types; thread-safe).
@@ -19,9 +21,15 @@ struct VdbGridRequest {
   std::string key;   // the scene key that named it ("density_grid"), for messages
 };
 
+// A problem with one requested grid: `key` is the scene key that named it, and the
+// message "DISPLAYNAME: no grid 'dens' (the file has: density, temperature)".
+struct VdbGridError : Error {
+  VdbGridError(const std::string& message, std::string keyName) : Error(message), key(std::move(keyName)) {}
+  std::string key;
+};
+
 // The grids of `bytes` (a whole .vdb file) named by `requests`, in that order. Errors:
-// lancer::Error("DISPLAYNAME: message"), with the key for a grid's own problems
-// ("DISPLAYNAME: density_grid: no grid 'dens' (the file has: density, temperature)").
+// lancer::Error("DISPLAYNAME: message") for the file, VdbGridError for a grid.
 std::vector<openvdb::FloatGrid::Ptr> readVdbGrids(const std::string& bytes, const std::string& displayName,
                                                   const std::vector<VdbGridRequest>& requests);
 

@@ -40,17 +40,24 @@ std::unique_ptr<Medium> makeVdbMedium(const Params& params, BuildContext& contex
   }
   GridMediumOptions options = readGridMediumOptions(params);
   const std::string display = params.string("file");
-  std::vector<openvdb::FloatGrid::Ptr> grids =
-      context.readFile(params, "file", [&](const std::filesystem::path& p) {
-        std::string bytes = readFileBytes(p.string(), display);
-        // The file's grids expand when read (OpenVDB compresses them); at least as much again
-        // as the file, reserved before, the exact size after.
-        context.reserveMemory(params, "file", bytes.size(), "OpenVDB file");
-        return readVdbGrids(bytes, display, requests);
-      });
-  uint64_t bytes = 0;
-  for (const auto& g : grids) bytes += g->memUsage();
-  context.reserveMemory(params, "file", bytes, "OpenVDB grids");
+  std::string bytes = context.readFile(
+      params, "file", [&](const std::filesystem::path& p) { return readFileBytes(p.string(), display); });
+  // The file's grids expand when read (OpenVDB compresses them): at least as much again as
+  // the file is reserved before, the exact size after.
+  context.reserveMemory(params, "file", bytes.size(), "OpenVDB file");
+  std::vector<openvdb::FloatGrid::Ptr> grids;
+  try {
+    grids = readVdbGrids(bytes, display, requests);
+  } catch (const VdbGridError& e) {
+    params.fail(e.key, e.what());  // "media.smoke.density_grid: smoke.vdb: no grid 'dens' (...)"
+  } catch (const Error& e) {
+    params.fail("file", e.what());
+  }
+  bytes.clear();
+  bytes.shrink_to_fit();
+  uint64_t gridBytes = 0;
+  for (const auto& g : grids) gridBytes += g->memUsage();
+  context.reserveMemory(params, "file", gridBytes, "OpenVDB grids");
   VolumeGrids volume;
   volume.density = grids[0];
   if (temperatureIndex >= 0) volume.temperature = grids[temperatureIndex];

@@ -356,26 +356,26 @@ TEST_CASE("VdbFile.ReadsGridsAndRefusesBadOnes") {
   CHECK(grids[0]->tree().getValue(openvdb::Coord(1, 2, 3)) == 0.5f);
 
   CHECK(errorOf(bytes, "dens") ==
-        "t.vdb: density_grid: no grid 'dens' (the file has: density, temperature, velocity)");
-  CHECK(errorOf(bytes, "velocity") ==
-        "t.vdb: density_grid: grid 'velocity' is of type vec3s, expected float");
+        "t.vdb: no grid 'dens' (the file has: 'density', 'temperature', 'velocity')");
+  CHECK(errorOf(bytes, "velocity") == "t.vdb: grid 'velocity' is of type 'vec3s', expected float");
   CHECK(errorOf("not a vdb file", "density") == "t.vdb: not an OpenVDB file (no 'VDB' magic number)");
-  std::string truncated = errorOf(bytes.substr(0, bytes.size() / 2), "density");
-  CHECK(truncated.rfind("t.vdb: cannot read the OpenVDB file (", 0) == 0);
-  CHECK(truncated.find('\n') == std::string::npos);
+  // OpenVDB reads on past a truncated file's end; lancer's stream hands it zeros there and
+  // says so, wherever the cut (the same message every run, valgrind-clean).
+  for (size_t cut : {size_t(9), size_t(100), bytes.size() / 2, bytes.size() - 1})
+    CHECK(errorOf(bytes.substr(0, cut), "density") == "t.vdb: the OpenVDB file is truncated");
 
   auto stretched = makeGrid(0.1);
   stretched->setTransform(openvdb::math::Transform::createLinearTransform(
       openvdb::math::Mat4d(0.1, 0., 0., 0., 0., 0.1, 0., 0., 0., 0., 0.2, 0., 0., 0., 0., 1.)));
   stretched->tree().setValue(openvdb::Coord(0), 1.f);
   CHECK(errorOf(vdbBytes({stretched}), "density") ==
-        "t.vdb: density_grid: grid 'density': voxels are not cubic (0.1 x 0.1 x 0.2); lancer renders uniform "
+        "t.vdb: grid 'density': voxels are not cubic (0.1 x 0.1 x 0.2); lancer renders uniform "
         "voxels "
         "only");
   auto infinite = makeGrid(0.1);
   infinite->tree().setValue(openvdb::Coord(4, 5, 6), std::numeric_limits<float>::infinity());
   CHECK(errorOf(vdbBytes({infinite}), "density") ==
-        "t.vdb: density_grid: grid 'density': non-finite value at voxel (4, 5, 6)");
+        "t.vdb: grid 'density': non-finite value at voxel (4, 5, 6)");
 }
 
 TEST_CASE("VdbMedium.RefusesABackgroundOtherThanZero") {

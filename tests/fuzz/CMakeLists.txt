@@ -7,6 +7,7 @@
 #   // fuzz-options: -max_len=65536                           optional: libFuzzer flags
 #   // fuzz-link: none                                         optional: do not link the core
 #                                                              (fuzz-sources are all it needs)
+#   // fuzz-libraries: lancer_volumes                          optional: CMake targets it links
 #
 # A reader that stands alone (fuzz-link: none) is built from its own sources only: its
 # fuzz program is ready as soon as they compile, without waiting for the whole core.
@@ -37,7 +38,8 @@ foreach(source ${LANCER_FUZZ_TARGETS})
   set(link "")
   # The header lines are read here, at configure time: an edit of them must reconfigure.
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${source})
-  file(STRINGS ${source} header REGEX "^// fuzz-(seeds|sources|options|link):")
+  set(libraries "")
+  file(STRINGS ${source} header REGEX "^// fuzz-(seeds|sources|options|link|libraries):")
   foreach(line ${header})
     string(REGEX MATCH "^// fuzz-([a-z]+): *(.*)$" _ "${line}")
     separate_arguments(values UNIX_COMMAND "${CMAKE_MATCH_2}")
@@ -55,6 +57,9 @@ foreach(source ${LANCER_FUZZ_TARGETS})
     target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR})
   else()
     target_link_libraries(${target} PRIVATE lancer_core)
+  endif()
+  if(libraries)
+    target_link_libraries(${target} PRIVATE ${libraries})
   endif()
   add_dependencies(lancer_fuzz_targets ${target})
   target_compile_definitions(${target} PRIVATE LANCER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

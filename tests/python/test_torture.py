@@ -210,7 +210,17 @@ def deep_mirror(a, report, image):
     assert report["rays"]["reflection"] > 0.5 * 9999 * report["rays"]["camera"]
 
 
+def empty_grid(a, report, image):
+    # The camera sits in a vdb medium with no voxel at all: every ray's transmittance is
+    # exactly 1, so the sky rows are the background itself, and no density was looked up
+    # (nothing to count but the medium's effect, which still runs).
+    rgb = np.asarray(lancer.read_image(str(image), ["R", "G", "B"]))
+    assert np.abs(rgb[:4] - np.array([0.2, 0.3, 0.4], dtype=np.float32)).max() < 1e-6
+    assert any(e["name"] == "media" and e["runs"] for e in report["effects"])
+
+
 ANALYTIC = {
+    "volume_empty_grid": empty_grid,
     "grazing_sphere": grazing_sphere,
     "grazing_curves": grazing_curves,
     "far_1e5": far,
