@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "core/media/medium.h"
 
 namespace lancer {
 
@@ -37,6 +38,11 @@ nlohmann::ordered_json sceneReport(const Scene& scene) {
                    {"frame", scene.frame}};
   r["objects"] = scene.objects.size();
   r["lights"] = scene.lights.size();
+  // Only when there are media: the reports of scenes without stay as they were.
+  if (!scene.media.empty()) {
+    auto& media = r["media"] = nlohmann::ordered_json::array();
+    for (const auto& m : scene.media) media.push_back({{"name", m->name}, {"description", m->describe()}});
+  }
   auto& effects = r["effects"] = nlohmann::ordered_json::array();
   for (const Effect& e : scene.effects.list())
     effects.push_back({{"name", e.name}, {"runs", e.runs}, {"why", e.why}});

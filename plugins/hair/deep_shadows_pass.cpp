@@ -31,7 +31,9 @@
 #include "core/error.h"
 #include "core/integrators/shadow_rays.h"
 #include "core/integrators/visibility.h"
+#include "core/materials/material.h"  // channelMean
 #include "core/math/float_error.h"
+#include "core/media/tracking.h"
 #include "core/passes/pass_cache.h"
 #include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
@@ -56,12 +58,16 @@ constexpr uint64_t kReservedBytesPerTexel = sizeof(uint32_t) + 2 * sizeof(Visibi
 struct Knobs {
   int resolution = 256;
   int raysPerTexel = 16;
+  int volumeSteps = 16;
   float epsilon = 0.01f;
   DeepShadowMap::Filter filter = DeepShadowMap::Filter::Bilinear;
 
   void read(const Params& p) {
     resolution = p.integer("resolution", resolution, 1);
     raysPerTexel = p.integer("rays_per_texel", raysPerTexel, 1);
+    volumeSteps = p.integer("volume_steps", volumeSteps, 1);
+    if (volumeSteps > 4096)
+      p.fail("volume_steps", "expected at most 4096 steps, got " + std::to_string(volumeSteps));
     if (p.has("epsilon") && p.raw("epsilon").is_number() && p.raw("epsilon").get<double>() < 0)
       p.fail("epsilon", "expected a tolerance >= 0, got " + describeJson(p.raw("epsilon")));
     epsilon = float(p.nonNegative("epsilon", epsilon));
@@ -81,6 +87,7 @@ struct Knobs {
   Json json() const {
     return {{"resolution", resolution},
             {"rays_per_texel", raysPerTexel},
+            {"volume_steps", volumeSteps},
             {"epsilon", epsilon},
             {"filter", filter == DeepShadowMap::Filter::Nearest ? "nearest" : "bilinear"}};
   }
@@ -176,6 +183,7 @@ class DeepShadowsPass final : public Pass {
     const int rows = faces * res;
     ctx.setTotal(rows);
     const bool transparentShadows = scene.effects.runs(effects::kTransparentShadows);
+    const bool media = scene.effects.runs(effects::kMedia);
     std::vector<std::vector<uint32_t>> rowCounts(rows);
     std::vector<std::vector<VisibilityVertex>> rowVertices(rows);
     std::vector<uint64_t> rowExact(rows, 0);
@@ -193,7 +201,11 @@ class DeepShadowsPass final : public Pass {
           // Jittered: a uniform point in the texel per ray (deterministic per texel and ray).
           SampleStream jitter(0x6473686d /* "dshm" */, texel, uint32_t(k));
           Vec2f u = jitter.next2D();
-          traceTexelRay(scene, *map, face, x + u.x, y + u.y, k, transparentShadows, crossings);
+          if (media)
+            traceTexelRayInMedia(scene, *map, face, x + u.x, y + u.y, k, transparentShadows,
+                                 knobs_.volumeSteps, jitter, crossings);
+          else
+            traceTexelRay(scene, *map, face, x + u.x, y + u.y, k, transparentShadows, crossings);
         }
         buildExactFunction(crossings, knobs_.raysPerTexel, rayVisibility, exact);
         rowExact[row] += exact.size();
@@ -266,6 +278,96 @@ class DeepShadowsPass final : public Pass {
       r.tMin = 0;
       r.tMax = std::numeric_limits<float>::infinity();
     }
+  }
+
+  // The same walk when the scene has media (the analysis runs "media"): null surfaces are
+  // seen too, to follow the medium the ray is in, and each stretch of the ray in a medium
+  // adds volumeSteps crossings, one per equal piece at its middle, with tau the piece's
+  // transmittance (residual ratio tracking, core/media/tracking.h: unbiased, and exact in
+  // a homogeneous medium; the channels' mean, as the map is grey). So V_k becomes a
+  // staircase under the medium's exp(-int sigma_t), which the texel's rays and the
+  // compression smooth. A stretch that leaves the scene in a medium ends where the
+  // medium's last majorant segment does (a grid's box), or kUnboundedMediumDepth beyond
+  // its start (a homogeneous medium). The light's own medium is the one on the near side
+  // of the first medium boundary the ray meets (vacuum if it meets none).
+  static void traceTexelRayInMedia(const Scene& scene, const DeepShadowMap& map, int face, float x, float y,
+                                   int k, bool transparentShadows, int volumeSteps, SampleStream& samples,
+                                   std::vector<Crossing>& out) {
+    Ray r;
+    Vec3f d;
+    map.texelRay(face, x, y, r.origin, d);
+    d = normalize(d);
+    r.direction = d;
+    r.mask = kShadowRayMask;
+    if (!isValidRay(r)) return;
+    MediumId medium = startMedium(scene, r);
+    for (int n = 0; n < kMaxHitsPerRay; ++n) {
+      const Vec3f start = r.origin;
+      RayHit rh;
+      bool hit = intersectSurfaceOrBoundary(scene, r, rh);  // may move r past cut-outs
+      float length = hit ? lancer::length(r.origin + r.direction * rh.t - start) : kUnboundedMediumDepth;
+      if (const Medium* m = scene.medium(medium))
+        if (!addMediumCrossings(map, *m, start, d, length, !hit, volumeSteps, k, samples, out)) return;
+      if (!hit) return;
+      const SceneObject& object = scene.objectOf(rh);
+      SurfaceHit surface = object.shape->surfaceHit(r, rh);
+      if (!object.material->nullSurface) {
+        const Transparency& transparency = object.material->transparency;
+        float tau = 0;
+        if (transparentShadows && transparency.enabled())
+          tau = std::clamp(transparency.at(dot(surface.ns, -d), pointQuery(object, surface)), 0.0f, 1.0f);
+        out.push_back({map.depthOf(surface.p), k, tau});
+        if (tau <= 0) return;
+      }
+      medium = object.crossedMedium(dot(surface.ng, d) < 0, medium);
+      r.origin = offsetRayOrigin(surface.p, surface.pError, surface.ng, d);
+      r.tMin = 0;
+      r.tMax = std::numeric_limits<float>::infinity();
+    }
+  }
+
+  static constexpr float kUnboundedMediumDepth = 1000;
+
+  static MediumId startMedium(const Scene& scene, Ray r) {
+    for (int n = 0; n < kMaxHitsPerRay; ++n) {
+      RayHit rh;
+      if (!intersectSurfaceOrBoundary(scene, r, rh)) return kVacuum;
+      const SceneObject& object = scene.objectOf(rh);
+      SurfaceHit surface = object.shape->surfaceHit(r, rh);
+      if (object.interior != object.exterior)
+        return dot(surface.ng, r.direction) < 0 ? object.exterior : object.interior;
+      if (!object.material->nullSurface && !object.material->transparency.enabled()) return kVacuum;
+      r.origin = offsetRayOrigin(surface.p, surface.pError, surface.ng, normalize(r.direction));
+      r.tMin = 0;
+      r.tMax = std::numeric_limits<float>::infinity();
+    }
+    return kVacuum;
+  }
+
+  // volumeSteps crossings over [0, length] of start + t d in `medium`; false when the ray's
+  // visibility is 0 after them (nothing behind counts).
+  static bool addMediumCrossings(const DeepShadowMap& map, const Medium& medium, const Vec3f& start,
+                                 const Vec3f& d, float length, bool unbounded, int volumeSteps, int k,
+                                 SampleStream& samples, std::vector<Crossing>& out) {
+    if (unbounded) {  // up to the medium's own end, if it has one
+      float end = 0;
+      forEachMajorant(medium, start, d, std::numeric_limits<float>::infinity(),
+                      [&](const MajorantSegment& s) {
+                        end = s.t1;
+                        return true;
+                      });
+      if (std::isfinite(end)) length = std::min(length, end);
+    }
+    if (!(length > 0)) return true;
+    const float piece = length / volumeSteps;
+    for (int i = 0; i < volumeSteps; ++i) {
+      Vec3f from = start + d * (piece * i);
+      float tau = channelMean(lancer::transmittance(medium, from, d, piece, samples));
+      if (tau >= 1) continue;
+      out.push_back({map.depthOf(from + d * (0.5f * piece)), k, std::clamp(tau, 0.0f, 1.0f)});
+      if (tau <= 0) return false;
+    }
+    return true;
   }
 
   // The texel's exact visibility V(z) = (1/S) sum_k prod_{z_kj < z} tau_kj as vertices:

@@ -326,6 +326,53 @@ TEST_CASE("DeepShadows.MatchesTracedShadowsThroughStrands") {
 
 // The pass runs only when an object asks for deep shadows and the light casts shadows;
 // the report says why not, and times it when it runs. Without it the light traces.
+// A slab of homogeneous medium (sigma_t 0.7, inside a null box from y = 1 to 2) under a
+// point light, with path tracing running media: the map holds the medium's transmittance
+// exp(-0.7 L) (L the light ray's length in the slab) at receivers below the slab and
+// inside it, within 0.03 of the traced transmittance through the medium and of the
+// closed form. Control: the closed form of a slab of sigma_t 0.8 is more than 0.03 off
+// below the slab.
+TEST_CASE("DeepShadows.IncludeVolumes") {
+  std::string scene = std::string("{") + kCamera + R"(
+    "integrator": {"type": "path", "max_depth": 4},
+    "media": {"fog": {"type": "homogeneous", "sigma_a": 0.3, "sigma_s": 0.4}},
+    "lights": [{"type": "point", "position": [0.2, 4, 0.1], "intensity": 10, "shadow_method": "deep_shadows",
+                "shadow_map": {"resolution": 64, "rays_per_texel": 4, "epsilon": 0.005, "volume_steps": 32}}],
+    "objects": [
+      {"type": "box", "min": [-3, 1, -3], "max": [3, 2, 3], "material": "null", "interior": "fog"},
+      {"type": "quad", "corner": [-3, 0, -3], "edge_u": [0, 0, 6], "edge_v": [6, 0, 0]},
+      {"type": "test_curves", "points": [20, 0, 20, 20, 1, 20], "radius": 0.01}]})";
+  Rendered r = renderScene(scene);
+  const Scene& s = *r.scene;
+  REQUIRE(mapOf(s));
+  REQUIRE(s.effects.runs("media"));
+  const Vec3f light(0.2f, 4, 0.1f);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.8f, 0.8f);
+  int controlFails = 0, checked = 0;
+  for (float y : {0.0f, 0.5f, 1.3f, 1.7f}) {
+    for (int k = 0; k < 20; ++k) {
+      Vec3f p(u(rng), y, u(rng));
+      Vec3f toLight = light - p;
+      float inSlab = (std::min(2.0f, light.y) - std::max(1.0f, p.y)) * length(toLight) / toLight.y;
+      Vec3f ng = y == 0 ? Vec3f(0, 1, 0) : Vec3f(0.f), pError = y == 0 ? Vec3f(1e-6f) : Vec3f(0.f);
+      LightSample ls = sampleLight(s, p);
+      RayCounters counters;
+      float deep = s.lights[0]->shadowMethod->transmittance(s, p, pError, ng, ls, counters);
+      SampleStream samples(1, uint64_t(k), 0);
+      MediumId start = y > 1 ? MediumId(1) : kVacuum;
+      float traced = shadowTransmittanceInMedia(s, p, pError, ng, ls, start, samples, counters).x;
+      INFO("p = " << p.x << " " << p.y << " " << p.z << ", deep " << deep << ", traced " << traced);
+      CHECK(std::abs(traced - std::exp(-0.7f * inSlab)) < 1e-4f);  // exact: the control equals sigma_t
+      CHECK(std::abs(deep - std::exp(-0.7f * inSlab)) < 0.03f);
+      ++checked;
+      if (y < 1 && std::abs(deep - std::exp(-0.8f * inSlab)) > 0.03f) ++controlFails;
+    }
+  }
+  CHECK(checked == 80);
+  CHECK(controlFails == 40);
+}
+
 TEST_CASE("DeepShadows.PassOnlyWhenNeeded") {
   const std::string light = R"({"type": "point", "position": [0, 4, 0], "intensity": 10,
       "shadow_method": "deep_shadows", "shadow_map": {"resolution": 8, "rays_per_texel": 1}})";
