@@ -54,3 +54,4 @@ if(NOT LANCER_INSTRUMENTED)
   set_tests_properties(pytest PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
     ENVIRONMENT "LANCER_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_BINARY_DIR}/python;LANCER_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
 endif()
+add_dependencies(lancer_tests lancer_make_volume_grids)  # VolumeGrids.CommittedGridsMatchTheGenerator runs it

@@ -20,12 +20,16 @@
 //     lie on the Planckian locus (published CIE 1931 values) within 0.005 (the
 //     Gaussian fit of the colour-matching functions is off by 0.0044 at 1500 K).
 //   - VdbFile.*: the one-line messages of bad files and grids.
+//   - VolumeGrids.CommittedGridsMatchTheGenerator: scenes/data/*.vdb are the tool's output.
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Interpolation.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <sstream>
 
@@ -390,4 +394,43 @@ TEST_CASE("VdbMedium.RefusesABackgroundOtherThanZero") {
           "outside "
           "their grids (background 0)");
   }
+}
+
+namespace {
+
+openvdb::FloatGrid::Ptr gridFromFile(const std::string& path, const std::string& name) {
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return readVdbGrids(bytes, path, {{name, "grid"}}).at(0);
+}
+
+}  // namespace
+
+// scenes/data's committed grids are what scenes/data/make_volume_grids.cpp writes: the
+// tool is run into a temporary folder and every grid compared voxel for voxel (both are
+// half floats). Control: the cloud of another resolution differs.
+TEST_CASE("VolumeGrids.CommittedGridsMatchTheGenerator") {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::temp_directory_path() / ("lancer-grids-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::string tool = std::string(LANCER_BINARY_DIR) + "/bin/lancer_make_volume_grids";
+  REQUIRE(std::system((tool + " " + dir.string() + " > /dev/null").c_str()) == 0);
+  auto same = [](const openvdb::FloatGrid& a, const openvdb::FloatGrid& b) {
+    if (a.activeVoxelCount() != b.activeVoxelCount()) return false;
+    if (a.transform() != b.transform()) return false;
+    auto other = b.getConstAccessor();
+    for (auto it = a.cbeginValueOn(); it; ++it)
+      if (other.getValue(it.getCoord()) != *it) return false;
+    return true;
+  };
+  const std::string data = std::string(LANCER_SOURCE_DIR) + "/scenes/data/";
+  for (auto [file, grid] :
+       {std::pair{"cloud.vdb", "density"}, {"plume.vdb", "density"}, {"plume.vdb", "temperature"}}) {
+    INFO(file << " " << grid);
+    CHECK(same(*gridFromFile(data + file, grid), *gridFromFile((dir / file).string(), grid)));
+  }
+  REQUIRE(std::system((tool + " " + dir.string() + " --cloud 48 > /dev/null").c_str()) == 0);
+  CHECK_FALSE(same(*gridFromFile(data + "cloud.vdb", "density"),
+                   *gridFromFile((dir / "cloud.vdb").string(), "density")));
+  fs::remove_all(dir);
 }

@@ -8,7 +8,13 @@ of each scene in scenes/ at 48 x 36, 2 spp, rendered by that commit's build:
 
 A change that is meant to alter images regenerates them the same way, and says so. So
 far: `textures` after the fix of a dangling reference in the loader's object-space maps
-(104cd71; the solid textures' footprints on transformed objects), made by that commit."""
+(104cd71; the solid textures' footprints on transformed objects), made by that commit.
+
+The hashes depend on the CPU: Embree picks its kernels by instruction set, and on the
+AMD EPYC (AVX-512) CI machine of 2026-12-24 9 of the 12 scenes hash differently from the
+machine that made them, with the same code. They were regenerated there by 5ada261's
+build (the last commit before the volumes plugin), whose images the next commit's build
+then matched bit for bit on all 12."""
 import hashlib
 import json
 import pathlib
@@ -21,7 +27,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 OVERRIDES = ["film.width=48", "film.height=36", "film.spp=2"]
 SCENES = sorted(p.stem for p in (ROOT / "scenes").glob("*.json"))
 # Scenes made after 8d76175 for what it could not render: they have no earlier image.
-NEWER = {"media", "hair", "fur", "beard"}
+NEWER = {"media", "hair", "fur", "beard", "cloud", "smoke"}
 
 
 def image_hash(lancer, name):

@@ -11,6 +11,10 @@ after a change meant to alter the images, with
     LANCER_BUILD_DIR=build PYTHONPATH=build/python .venv/bin/python \\
         tests/python/test_scene_hair.py --regenerate
 
+The fur reference was regenerated on the AMD EPYC (AVX-512) machine of 2026-12-24, where
+Embree's curve kernels put the 4-spp paths elsewhere (RMSE 0.063 against the old one, with
+the old code too: 5ada261's build gives the new image bit for bit).
+
 Tolerance. The same build reproduces each render bit for bit; the tolerances are room for
 other compilers and CPUs (Embree's curve solver and the groom's float arithmetic move hit
 points by ulps, and at 4 spp a sample that slips past a strand less than a pixel wide is
