@@ -231,6 +231,12 @@ GridMediumOptions readGridMediumOptions(const Params& params) {
       params.choice("shadow_tracking", {"residual_ratio", "ratio"}, "residual_ratio") == "residual_ratio";
   o.rayMarch = params.choice("integration", {"tracking", "ray_march"}, "tracking") == "ray_march";
   o.stepVoxels = float(params.positive("step", 0.5));
+  // A step far below a voxel would not advance t at all in float (and buys nothing over
+  // the trilinear interpolant's own resolution); far above one, it skips the grid.
+  if (o.stepVoxels < 1e-3f || o.stepVoxels > 1e3f)
+    params.fail("step", "expected 0.001 to 1000 voxels, got " + describeJson(params.raw("step")));
+  if (!std::isfinite(o.scale * maxComponent(o.sigmaA + o.sigmaS)))
+    params.fail("scale", "scale x (sigma_a + sigma_s) overflows a float");
   if (params.has("step") && !o.rayMarch)
     params.fail("step", "is the ray-march step: set \"integration\": \"ray_march\"");
   return o;
@@ -251,6 +257,8 @@ std::unique_ptr<Medium> makeGridMedium(VolumeGrids grids, GridMediumOptions opti
   context.reserveMemory(params, "", MajorantGrid::bytesFor(*grids.density, options.majorantCell),
                         "majorant grid");
   auto start = std::chrono::steady_clock::now();
+  if ((grids.emission || grids.temperature) && isBlack(options.sigmaA))
+    context.note(params.path() + ": emits nothing: sigma_a is 0 (a medium emits sigma_a Le per unit length)");
   auto medium = std::make_unique<GridMedium>(std::move(grids), std::move(options));
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const MajorantGrid& majorants = medium->majorantGrid();
