@@ -412,11 +412,11 @@ class PathIntegrator final : public Integrator {
     if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, m.pdf(sc, ls.wi));
     if (e.shadowTest) {
       if constexpr (kMedia) {
-        // A light with a shadow method of its own (a deep shadow map, which holds the
-        // media too) answers for it; the others are traced through the media.
+        // A light whose shadow method holds the media (a deep shadow map built with them)
+        // answers for it; the others are traced through the media.
         MediumId start = cosG > 0 ? medium : shaded.object->crossedMedium(sc.frontFace, medium);
         Color transmittance =
-            e.light && e.light->shadowMethod
+            e.light && e.light->shadowMethod && e.light->shadowMethod->holdsMedia()
                 ? Color(e.light->shadowMethod->transmittance(scene, hit.p, hit.pError, hit.ng, ls, counters))
                 : shadowTransmittanceInMedia(scene, hit.p, hit.pError, hit.ng, ls, start, samples, counters);
         if (isBlack(transmittance)) return Color(0.f);
@@ -445,7 +445,7 @@ class PathIntegrator final : public Integrator {
     Color c = ls.value * (f / selectPdf_);
     if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, phase.pdf(wo, ls.wi));
     if (e.shadowTest)
-      c *= e.light && e.light->shadowMethod
+      c *= e.light && e.light->shadowMethod && e.light->shadowMethod->holdsMedia()
                ? Color(e.light->shadowMethod->transmittance(scene, p, Vec3f(0.f), Vec3f(0.f), ls, counters))
                : shadowTransmittanceInMedia(scene, p, Vec3f(0.f), Vec3f(0.f), ls, medium, samples, counters);
     return c;

@@ -43,6 +43,10 @@ class ShadowMethod {
   // geometric normal ng; both zero for a point in a medium), as shadowTransmittance.
   virtual float transmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
                               const LightSample& ls, RayCounters& counters) const = 0;
+  // Whether transmittance() accounts for the scene's media, so that an integrator that
+  // tracks media may ask it instead of tracing through them (a deep shadow map built with
+  // the media). Default: no, the integrator traces.
+  virtual bool holdsMedia() const { return false; }
   std::string type;  // its name in the category ("deep_shadows")
 };
 

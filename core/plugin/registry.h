@@ -34,7 +34,8 @@ class Medium;
 // 5: open type categories, passes, declared effects, the medium category, Ray::medium,
 // Material::nullSurface, SceneObject's media, curves and instances.
 // 6: Light::projection and Light::shadowMethod (the "shadow_method" category).
-// 7: MajorantSegment::uniform (segments of constant coefficients: ray marching).
+// 7: MajorantSegment::uniform (segments of constant coefficients: ray marching),
+// ShadowMethod::holdsMedia.
 constexpr int kPluginAbiVersion = 7;
 
 // A category of types, by name: "shape", "material", ... The core's categories are

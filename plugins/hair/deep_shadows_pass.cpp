@@ -240,7 +240,13 @@ class DeepShadowsPass final : public Pass {
   // and the files they read; the camera, film and frame-independent parts are left out.
   // With the build's own version: a map cached by an older algorithm is not read back.
   std::string cacheKey(const Scene& scene) const override {
-    return ContentHash().add(contentKey(scene, *this)).add("deep_shadows build 1").hex();
+    // Whether the media run changes what the map holds (traceTexelRayInMedia), and the
+    // integrator is not part of contentKey: the same scene under whitted and under path.
+    return ContentHash()
+        .add(contentKey(scene, *this))
+        .add("deep_shadows build 2")
+        .add(scene.effects.runs(effects::kMedia) ? "with media" : "without media")
+        .hex();
   }
   std::unique_ptr<PassResult> readResult(std::istream& in) const override {
     auto map = DeepShadowMap::read(in);
@@ -286,10 +292,9 @@ class DeepShadowsPass final : public Pass {
   // transmittance (residual ratio tracking, core/media/tracking.h: unbiased, and exact in
   // a homogeneous medium; the channels' mean, as the map is grey). So V_k becomes a
   // staircase under the medium's exp(-int sigma_t), which the texel's rays and the
-  // compression smooth. A stretch that leaves the scene in a medium ends where the
-  // medium's last majorant segment does (a grid's box), or kUnboundedMediumDepth beyond
-  // its start (a homogeneous medium). The light's own medium is the one on the near side
-  // of the first medium boundary the ray meets (vacuum if it meets none).
+  // compression smooth. The pieces cover the medium's own extent in the stretch (its
+  // majorant segments: a grid's box); a stretch that leaves the scene in an unbounded
+  // medium ends kUnboundedMediumDepth beyond its start. The light's own medium: startMedium.
   static void traceTexelRayInMedia(const Scene& scene, const DeepShadowMap& map, int face, float x, float y,
                                    int k, bool transparentShadows, int volumeSteps, SampleStream& samples,
                                    std::vector<Crossing>& out) {
@@ -328,20 +333,23 @@ class DeepShadowsPass final : public Pass {
 
   static constexpr float kUnboundedMediumDepth = 1000;
 
+  // The medium the light sits in: the near side of the first medium boundary along the
+  // texel ray, whatever surfaces come before it (they do not change the medium); with no
+  // boundary on the ray, the camera's medium (the one that fills the scene outside every
+  // bounded medium).
   static MediumId startMedium(const Scene& scene, Ray r) {
+    const Vec3f d = normalize(r.direction);
     for (int n = 0; n < kMaxHitsPerRay; ++n) {
       RayHit rh;
-      if (!intersectSurfaceOrBoundary(scene, r, rh)) return kVacuum;
+      if (!intersectSurfaceOrBoundary(scene, r, rh)) break;
       const SceneObject& object = scene.objectOf(rh);
       SurfaceHit surface = object.shape->surfaceHit(r, rh);
-      if (object.interior != object.exterior)
-        return dot(surface.ng, r.direction) < 0 ? object.exterior : object.interior;
-      if (!object.material->nullSurface && !object.material->transparency.enabled()) return kVacuum;
-      r.origin = offsetRayOrigin(surface.p, surface.pError, surface.ng, normalize(r.direction));
+      if (object.mediumTransition()) return dot(surface.ng, d) < 0 ? object.exterior : object.interior;
+      r.origin = offsetRayOrigin(surface.p, surface.pError, surface.ng, d);
       r.tMin = 0;
       r.tMax = std::numeric_limits<float>::infinity();
     }
-    return kVacuum;
+    return scene.cameraMedium;
   }
 
   // volumeSteps crossings over [0, length] of start + t d in `medium`; false when the ray's
@@ -349,19 +357,20 @@ class DeepShadowsPass final : public Pass {
   static bool addMediumCrossings(const DeepShadowMap& map, const Medium& medium, const Vec3f& start,
                                  const Vec3f& d, float length, bool unbounded, int volumeSteps, int k,
                                  SampleStream& samples, std::vector<Crossing>& out) {
-    if (unbounded) {  // up to the medium's own end, if it has one
-      float end = 0;
-      forEachMajorant(medium, start, d, std::numeric_limits<float>::infinity(),
-                      [&](const MajorantSegment& s) {
-                        end = s.t1;
-                        return true;
-                      });
-      if (std::isfinite(end)) length = std::min(length, end);
-    }
-    if (!(length > 0)) return true;
-    const float piece = length / volumeSteps;
+    // The pieces span only where the medium is: from its first majorant segment to its
+    // last within the stretch (a small cloud in a large null box gets all its steps).
+    float first = std::numeric_limits<float>::infinity(), last = 0;
+    forEachMajorant(medium, start, d, unbounded ? std::numeric_limits<float>::infinity() : length,
+                    [&](const MajorantSegment& s) {
+                      first = std::min(first, s.t0);
+                      last = s.t1;
+                      return true;
+                    });
+    last = std::min(last, length);
+    if (!(last > first)) return true;
+    const float piece = (last - first) / volumeSteps;
     for (int i = 0; i < volumeSteps; ++i) {
-      Vec3f from = start + d * (piece * i);
+      Vec3f from = start + d * (first + piece * i);
       float tau = channelMean(lancer::transmittance(medium, from, d, piece, samples));
       if (tau >= 1) continue;
       out.push_back({map.depthOf(from + d * (0.5f * piece)), k, std::clamp(tau, 0.0f, 1.0f)});
@@ -445,7 +454,11 @@ class DeepShadowsMethod final : public ShadowMethod {
     context.requirePass(passName_, spec, lp.path());
   }
 
-  void prepare(const Scene& scene) override { map_ = scene.passResults.find<DeepShadowMap>(passName_); }
+  void prepare(const Scene& scene) override {
+    map_ = scene.passResults.find<DeepShadowMap>(passName_);
+    holdsMedia_ = map_ && scene.effects.runs(effects::kMedia);  // the pass walked the media
+  }
+  bool holdsMedia() const override { return holdsMedia_; }
 
   float transmittance(const Scene& scene, const Vec3f& p, const Vec3f& pError, const Vec3f& ng,
                       const LightSample& ls, RayCounters& counters) const override {
@@ -484,6 +497,7 @@ class DeepShadowsMethod final : public ShadowMethod {
   std::optional<Params> knobParams_;
   std::string passName_;
   const DeepShadowMap* map_ = nullptr;
+  bool holdsMedia_ = false;
   float fixedBias_ = -1;  // the "bias" key; < 0: the planar bound
 };
 

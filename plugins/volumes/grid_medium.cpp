@@ -55,6 +55,11 @@ class PlacedGrid {
   Transform indexToWorld_, worldToIndex_;
 };
 
+// x where positive, else 0 (NaN included, which std::max(x, 0) would keep).
+inline float positive(float x) {
+  return x > 0 ? x : 0.f;
+}
+
 openvdb::Vec3d toVdb(const Vec3d& v) {
   return {v.x, v.y, v.z};
 }
@@ -103,7 +108,7 @@ class GridMedium final : public Medium {
 
   MediumProperties at(const Vec3f& p) const override {
     ++tlsDensityLookups;
-    float d = std::max(density_.sampleWorld(p), 0.f);
+    float d = positive(density_.sampleWorld(p));
     MediumProperties mp;
     mp.sigmaA = options_.sigmaA * (options_.scale * d);
     mp.sigmaS = options_.sigmaS * (options_.scale * d);
@@ -162,7 +167,7 @@ class GridMedium final : public Medium {
 
   Color emissionAt(const Vec3f& p) const {
     Color le(0.f);
-    if (emission_) le += options_.emission * std::max(emission_.sampleWorld(p), 0.f);
+    if (emission_) le += options_.emission * positive(emission_.sampleWorld(p));
     if (temperature_) {
       float kelvin = temperature_.sampleWorld(p) * options_.temperatureScale + options_.temperatureOffset;
       le += blackbodyRadiance(kelvin) * options_.blackbodyScale;
@@ -181,7 +186,7 @@ class GridMedium final : public Medium {
     for (double t = t0; t < t1; t += dt) {
       double end = std::min(t + dt, t1), mid = 0.5 * (t + end);
       ++tlsDensityLookups;
-      float density = std::max(density_.sampleIndex(o + d * mid), 0.f);
+      float density = positive(density_.sampleIndex(o + d * mid));
       if (!(density > 0)) continue;
       props.sigmaA = options_.sigmaA * (options_.scale * density);
       props.sigmaS = options_.sigmaS * (options_.scale * density);

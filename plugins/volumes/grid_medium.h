@@ -19,15 +19,16 @@
 //
 // Maths. sigma_t(x) = scale * d(x) * (sigma_a + sigma_s), d the density grid sampled
 // trilinearly in index space (OpenVDB's BoxSampler), clamped at 0. The medium is empty
-// outside the density grid's active bounding box, dilated by one voxel (trilinear reach).
+// outside the box of the density's positive values (active or not: samplers read both),
+// dilated by one voxel (the trilinear interpolant's reach).
 // Le(x) = emission * e(x) + blackbody_scale * B(T(x)), the emission grid e and temperature
 // grid T sampled in their own index spaces; emitted per unit length as sigma_a Le.
 //
-// Majorants: the active box is cut into cells of majorant_cell^3 voxels. A cell holds the
+// Majorants: that box is cut into cells of majorant_cell^3 voxels. A cell holds the
 // largest density over its voxels dilated by one voxel on every side, so the trilinear
 // interpolant anywhere in the cell (a convex combination of those voxels) never exceeds
 // it; and the smallest, as the control of residual ratio tracking. A ray is clipped to
-// the active box first (an empty or missed grid costs no lookup), then walked cell by
+// the box first (an empty or missed grid costs no lookup), then walked cell by
 // cell (Amanatides-Woo DDA in index space, where t is the same distance as in the world:
 // the map is affine), one MajorantSegment per cell with a non-zero majorant.
 //

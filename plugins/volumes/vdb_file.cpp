@@ -78,7 +78,8 @@ std::string checkRenderableGrid(const openvdb::FloatGrid& grid) {
     return buf;
   }
   if (!(size.x() > 0) || !std::isfinite(size.x())) return "its voxel size is not a positive finite number";
-  for (auto it = grid.cbeginValueOn(); it; ++it)
+  // Inactive values too: OpenVDB's samplers read them.
+  for (auto it = grid.cbeginValueAll(); it; ++it)
     if (!std::isfinite(*it)) {
       openvdb::Coord c = it.getCoord();
       return "non-finite value at voxel (" + std::to_string(c.x()) + ", " + std::to_string(c.y()) + ", " +

@@ -42,9 +42,13 @@ std::unique_ptr<Medium> makeVdbMedium(const Params& params, BuildContext& contex
   const std::string display = params.string("file");
   std::string bytes = context.readFile(
       params, "file", [&](const std::filesystem::path& p) { return readFileBytes(p.string(), display); });
-  // The file's grids expand when read (OpenVDB compresses them): at least as much again as
-  // the file is reserved before, the exact size after.
-  context.reserveMemory(params, "file", bytes.size(), "OpenVDB file");
+  // The grids expand when read (OpenVDB compresses them, and lancer's scenes save half
+  // floats): kExpansion times the file is reserved before reading, the rest of their
+  // exact size after. A file that expands far more (a compressed run of constant leaves)
+  // is caught after reading, not before: OpenVDB's stream reader gives no sizes first.
+  constexpr uint64_t kExpansion = 4;
+  const uint64_t estimate = kExpansion * uint64_t(bytes.size());
+  context.reserveMemory(params, "file", estimate, "OpenVDB grids (estimated from the file's size)");
   std::vector<openvdb::FloatGrid::Ptr> grids;
   try {
     grids = readVdbGrids(bytes, display, requests);
@@ -57,7 +61,7 @@ std::unique_ptr<Medium> makeVdbMedium(const Params& params, BuildContext& contex
   bytes.shrink_to_fit();
   uint64_t gridBytes = 0;
   for (const auto& g : grids) gridBytes += g->memUsage();
-  context.reserveMemory(params, "file", gridBytes, "OpenVDB grids");
+  if (gridBytes > estimate) context.reserveMemory(params, "file", gridBytes - estimate, "OpenVDB grids");
   VolumeGrids volume;
   volume.density = grids[0];
   if (temperatureIndex >= 0) volume.temperature = grids[temperatureIndex];

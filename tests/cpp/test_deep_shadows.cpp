@@ -331,7 +331,8 @@ TEST_CASE("DeepShadows.MatchesTracedShadowsThroughStrands") {
 // exp(-0.7 L) (L the light ray's length in the slab) at receivers below the slab and
 // inside it, within 0.03 of the traced transmittance through the medium and of the
 // closed form. Control: the closed form of a slab of sigma_t 0.8 is more than 0.03 off
-// below the slab.
+// below the slab. Then the light inside the fog (its medium found past an opaque floor),
+// and the method holding no media when the pass does not run.
 TEST_CASE("DeepShadows.IncludeVolumes") {
   std::string scene = std::string("{") + kCamera + R"(
     "integrator": {"type": "path", "max_depth": 4},
@@ -371,6 +372,35 @@ TEST_CASE("DeepShadows.IncludeVolumes") {
   }
   CHECK(checked == 80);
   CHECK(controlFails == 40);
+  CHECK(s.lights[0]->shadowMethod->holdsMedia());  // so path asks the map, not the fog
+
+  // The light inside the fog, which also fills the space down to the floor it lights: the
+  // texel rays start in the fog (the near side of the first boundary behind the floor,
+  // found past the opaque floor), and a receiver on the floor sees exp(-0.7 L) over the
+  // whole way from the light.
+  std::string inside = scene;
+  inside.replace(inside.find(R"("min": [-3, 1, -3], "max": [3, 2, 3])"), 36,
+                 R"("min": [-3, -1, -3], "max": [3, 5, 3])");
+  Rendered in = renderScene(inside);
+  const Scene& si = *in.scene;
+  for (int k = 0; k < 20; ++k) {
+    Vec3f p(u(rng), 0, u(rng));
+    LightSample ls = sampleLight(si, p);
+    RayCounters counters;
+    float deep = si.lights[0]->shadowMethod->transmittance(si, p, Vec3f(1e-6f), Vec3f(0, 1, 0), ls, counters);
+    INFO("p = " << p.x << " " << p.z << ", deep " << deep);
+    CHECK(std::abs(deep - std::exp(-0.7f * length(light - p))) < 0.03f);
+  }
+
+  // Without a strand the pass does not run: the method holds no media and path traces
+  // the fog itself.
+  std::string noStrand = scene;
+  noStrand.replace(noStrand.find(R"(,
+      {"type": "test_curves")"),
+                   std::string::npos, "]}");
+  Rendered down = renderScene(noStrand);
+  CHECK_FALSE(mapOf(*down.scene));
+  CHECK_FALSE(down.scene->lights[0]->shadowMethod->holdsMedia());
 }
 
 TEST_CASE("DeepShadows.PassOnlyWhenNeeded") {

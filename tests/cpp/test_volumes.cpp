@@ -108,6 +108,20 @@ TEST_CASE("VdbMedium.SlabTransmittanceIsBeerLambert") {
     Estimate part = meanTransmittance(*m, Vec3f(0.5f, 0.95f, 0.95f), dir, 1.0f, 4000);
     CHECK(std::abs(part.mean - inside) < 4 * part.stderror + 1e-5);
   }
+  // The medium's transform after the grid's map: scaled by 2, turned 90 degrees about z (x
+  // to y), moved. The slab's x is now world y, twice as long: T = exp(-sigma_t 4).
+  {
+    Json placed{{"sigma_a", 0.3},
+                {"sigma_s", 0.2},
+                {"transform", Json::array({Json{{"scale", 2}}, Json{{"rotate", {0, 0, 1, 90}}},
+                                           Json{{"translate", {1, 2, 3}}}})}};
+    auto m = mediumOf(grid, placed);
+    // Index (i, 9.5, 9.5) -> grid (0.1 i, 0.95, 0.95) -> scaled (0.2 i, 1.9, 1.9) -> turned
+    // (-1.9, 0.2 i, 1.9) -> moved (-0.9, 2 + 0.2 i, 4.9).
+    Estimate t = meanTransmittance(*m, Vec3f(-0.9f, 0.f, 4.9f), Vec3f(0, 1, 0), 1e30f, 40000);
+    CHECK(std::abs(t.mean - std::exp(-sigmaT * 4.0)) < 4 * t.stderror + 1e-5);
+    CHECK(std::abs(t.mean - std::exp(-sigmaT * 2.0)) > 4 * t.stderror + 1e-5);  // control: unscaled
+  }
   auto marched =
       mediumOf(grid, Json{{"sigma_a", 0.3}, {"sigma_s", 0.2}, {"integration", "ray_march"}, {"step", 0.5}});
   SampleStream s(1, 0, 0);
@@ -380,6 +394,12 @@ TEST_CASE("VdbFile.ReadsGridsAndRefusesBadOnes") {
   infinite->tree().setValue(openvdb::Coord(4, 5, 6), std::numeric_limits<float>::infinity());
   CHECK(errorOf(vdbBytes({infinite}), "density") ==
         "t.vdb: grid 'density': non-finite value at voxel (4, 5, 6)");
+  // Inactive values too (samplers read them).
+  auto hidden = makeGrid(0.1);
+  hidden->tree().setValueOff(openvdb::Coord(1, 1, 1), std::nanf(""));
+  hidden->tree().setValue(openvdb::Coord(2, 1, 1), 1.f);
+  CHECK(errorOf(vdbBytes({hidden}), "density") ==
+        "t.vdb: grid 'density': non-finite value at voxel (1, 1, 1)");
 }
 
 TEST_CASE("VdbMedium.RefusesABackgroundOtherThanZero") {
