@@ -180,6 +180,7 @@ def main():
     args = ap.parse_args()
     if args.worker:
         return worker(args)
+    import scenes
 
     out = pathlib.Path(args.out)
     cache = out / "cache"
@@ -189,6 +190,11 @@ def main():
     results = []
     for name in args.scenes.split(","):
         print(f"{name}:", flush=True)
+        try:
+            scenes.load(name)
+        except FileNotFoundError as e:
+            print(f"  SKIPPED: {e}", flush=True)
+            continue
         ref_l, var_l = reference("lancer", name, settings, args.ref_spp, args.chunk_spp, cache)
         ref_m, var_m = reference("scalar_rgb", name, settings, args.ref_spp, args.chunk_spp, cache)
         mean_l, mean_m = ref_l.reshape(-1, 3).mean(0), ref_m.reshape(-1, 3).mean(0)

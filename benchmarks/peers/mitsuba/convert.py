@@ -28,6 +28,10 @@ Only what the peer benchmark needs, each mapped to its exact Mitsuba counterpart
   media: homogeneous         -> homogeneous with sigma_t = sigma_a + sigma_s and albedo =
                                 sigma_s / sigma_t (RGB), phase hg with the same g (both
                                 g > 0 forwards); each a top-level object referenced by id
+  media: vdb                 -> heterogeneous with a gridvolume sigma_t: the density grid as a
+                                dense .vol written by lancer_vdb_to_vol (voxels at Mitsuba's
+                                texel centres, trilinear, clamp), scale x (sigma_a + sigma_s)
+                                (grey), albedo sigma_s / sigma_t, the same hg (vdb_medium)
   material "null"            -> null BSDF;  interior / exterior -> the shape's interior /
                                 exterior medium;  camera.medium -> the sensor's medium
   integrator path, media     -> volpath (path on surfaces; the same max_depth, which both
@@ -150,7 +154,55 @@ class Converter:
                     "to_uv": mi.ScalarTransform4f().scale([s, s, 1])}
         return _rgb(v)
 
+    def vdb_medium(self, name, m):
+        """lancer's vdb medium as Mitsuba's heterogeneous medium: the density grid written as a
+        dense .vol by lancer_vdb_to_vol (benchmarks/volumes/vdb_to_vol.cpp, which places the
+        voxels where Mitsuba's gridvolume puts its texel centres, so that both interpolate the
+        same trilinear function), sigma_t = density x scale x (sigma_a + sigma_s), albedo
+        sigma_s / (sigma_a + sigma_s), the same hg. Mitsuba tracks against one global majorant
+        (scale x the grid's maximum); lancer's majorant, shadow-tracking and ray-march keys
+        change how it estimates, not what it converges to (ray_march is biased: refused)."""
+        import sys
+        sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "volumes"))
+        import volume_scenes
+        import mitsuba as mi
+        for k in ("temperature_grid", "emission_grid"):
+            if k in m:
+                raise ValueError(f"medium {name}: {k} (emission) has no counterpart here")
+        if m.get("integration", "tracking") != "tracking":
+            raise ValueError(f"medium {name}: ray_march is biased; compare tracking only")
+        if m.get("density_grid", "density") != "density":
+            raise ValueError(f"medium {name}: only the grid 'density' is converted")
+        sa = np.broadcast_to(np.asarray(m.get("sigma_a", 0.0), float), 3)
+        ss = np.broadcast_to(np.asarray(m.get("sigma_s", 1.0), float), 3)
+        st = sa + ss
+        if not np.allclose(st, st[0]):
+            raise ValueError(f"medium {name}: Mitsuba's heterogeneous sigma_t grid is grey; sigma_a + sigma_s must be")
+        self.count += 1
+        vol = os.path.join(self.tmpdir, f"grid{self.count}.vol")
+        info = volume_scenes.grid_info(os.path.join(self.base_dir, m["file"]), vol)
+        lo, hi = np.asarray(info["world_min"]), np.asarray(info["world_max"])
+        box = np.eye(4)
+        box[:3, :3] = np.diag(hi - lo)
+        box[:3, 3] = lo
+        # the medium's own transform, after the grid's (the same steps as a shape's)
+        corners = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+        placed = _apply_transform(corners, m.get("transform"))
+        steps = np.eye(4)
+        steps[:3, :3] = (placed[1:] - placed[0]).T
+        steps[:3, 3] = placed[0]
+        to_world = steps @ box
+        phase = m.get("phase", {"type": "hg", "g": 0.0})
+        if phase.get("type", "hg") not in ("hg", "isotropic"):
+            raise ValueError(f"medium {name}: phase {phase}")
+        return {"type": "heterogeneous", "scale": float(m.get("scale", 1.0)) * float(st[0]),
+                "sigma_t": {"type": "gridvolume", "filename": vol, "filter_type": "trilinear", "wrap_mode": "clamp",
+                            "to_world": mi.ScalarTransform4f(to_world.tolist())},
+                "albedo": _rgb((ss / st).tolist()), "phase": {"type": "hg", "g": float(phase.get("g", 0.0))}}
+
     def medium(self, name, m):
+        if m["type"] == "vdb":
+            return self.vdb_medium(name, m)
         if m["type"] != "homogeneous" or "emission" in m:
             raise ValueError(f"medium {name}: only non-emitting homogeneous media have a counterpart here")
         sa = np.broadcast_to(np.asarray(m.get("sigma_a", 0.0), float), 3)

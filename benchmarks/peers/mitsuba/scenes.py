@@ -22,6 +22,11 @@
                tilt 2 degrees) against Mitsuba's `hair` BSDF on `bsplinecurve` with the same
                control points (lancer's phantom end points written out), under a point light
                and a dim sky. The strands are written as a .strands file (seed 11).
+  vdb_smoke, vdb_cloud  benchmarks/volumes/volume_scenes.py: the shared smoke grid (smoke1.vdb,
+               sparse) and the 256^3 procedural cloud (dense) as lancer vdb media (default
+               majorant grid, cells of 8 voxels) in null boxes, a directional sun and a
+               constant sky, max_depth 16; Mitsuba's heterogeneous medium on the same grid
+               (convert.py). The grids and .vol files go to out/peers/mitsuba/volumes/
   medium_sphere a sphere of coloured scattering medium (null boundary; sigma_s 1.0/1.6/2.4,
                sigma_a 0.1, g = 0.5: null collisions in the thinner channels) on a diffuse floor
                under a square area light, with a dim constant sky
@@ -166,7 +171,25 @@ def load(name):
         return medium_sphere(), HERE
     if name == "hair_fur":
         return hair_fur(), REPO / "out" / "peers" / "mitsuba"
+    if name in ("vdb_smoke", "vdb_cloud"):
+        return volume_scene(name[4:])
     raise KeyError(name)
 
 
-NAMES = ["cornell", "whitted", "whitted_box", "spheres10k", "envmap", "cornell_fog", "medium_sphere", "hair_fur"]
+def volume_scene(which):
+    """benchmarks/volumes/volume_scenes.py's smoke (the shared smoke1.vdb) or 256^3 cloud,
+    lancer's default majorant grid; FileNotFoundError when the smoke grid is absent."""
+    import sys
+    sys.path.insert(0, str(REPO / "benchmarks" / "volumes"))
+    import volume_scenes
+    out = REPO / "out" / "peers" / "mitsuba" / "volumes"
+    out.mkdir(parents=True, exist_ok=True)
+    made = volume_scenes.smoke(out) if which == "smoke" else volume_scenes.cloud(out)
+    if made is None:
+        raise FileNotFoundError(f"{volume_scenes.assets_dir() / 'volumes' / 'smoke1.vdb'} is absent "
+                                "(set LANCER_ASSETS to the folder holding volumes/smoke1.vdb)")
+    return made[0], out
+
+
+NAMES = ["cornell", "whitted", "whitted_box", "spheres10k", "envmap", "cornell_fog", "medium_sphere", "hair_fur",
+         "vdb_smoke", "vdb_cloud"]
