@@ -15,14 +15,20 @@ path tracing with max_depth 16. For each scene:
   2. sweeps over --spp of
        grid4, grid8, grid16   delta tracking against the majorant grid, majorant_cell 4/8/16
        global                 delta tracking against one majorant for the whole grid
-       march0.5, march1, march2   integration ray_march, step 0.5, 1, 2 voxels (biased: its
-                              error floors at the bias, which the sweep shows)
+       march0.5 ... march8    integration ray_march, step 0.5, 1, 2, 4, 8 voxels (biased:
+                              its error floors at the bias, which the sweep shows; the
+                              table also gives each image's mean against the reference's)
      each render timed (the render phase of the report, wall clock; and the process's CPU
      seconds over the render), its RMSE against the reference;
   3. a table with, per configuration and spp, time, CPU, RMSE and the equal-error ratio
      against `global` at the same spp: (time x MSE of global) / (time x MSE of this one),
      by CPU seconds (the machine is shared: wall clocks are noisy); and OUT/volumes_error_vs_time.png
      (log-log RMSE against CPU seconds, one line per configuration and scene).
+
+Each measured row is kept in OUT/rows/ (keyed by scene, size, reference spp, configuration
+and spp) and reused by a later run with the same keys, marked "cached" in the table, so that
+configurations or spp can be added to a sweep without rendering the others again (delete
+OUT/rows to measure everything anew).
 
 Every render runs in its own subprocess (the lancer Python module, 2 threads). The load
 average is printed next to the timings. The last line printed is one JSON object.
@@ -52,6 +58,8 @@ CONFIGS = {
     "march0.5": {"integration": "ray_march", "step": 0.5},
     "march1": {"integration": "ray_march", "step": 1},
     "march2": {"integration": "ray_march", "step": 2},
+    "march4": {"integration": "ray_march", "step": 4},
+    "march8": {"integration": "ray_march", "step": 8},
 }
 
 
@@ -169,17 +177,25 @@ def main():
         ref = np.load(ref_path)
         ref_var = np.load(str(ref_path).replace(".npy", ".var.npy"))
         rows = []
+        (out / "rows").mkdir(exist_ok=True)
         for config in configs:
             path = write_config(scene, config, args.size, out)
             for spp in spps:
-                t = run_worker(path, spp, out / f"{name}_{config}.npy")
-                img = np.load(out / f"{name}_{config}.npy")
-                row = {"config": config, "spp": spp, "seconds": t["seconds"], "cpu_seconds": t["cpu_seconds"],
-                       "rmse": rmse(img, ref, ref_var), "mean": img.reshape(-1, 3).mean(0).tolist(),
-                       "load_average": t["load_average"]}
+                cached = out / "rows" / f"{name}_{args.size}_ref{args.ref_spp}_{config}_{spp}.json"
+                if cached.exists():
+                    row = json.loads(cached.read_text())
+                    row["cached"] = True
+                else:
+                    t = run_worker(path, spp, out / f"{name}_{config}.npy")
+                    img = np.load(out / f"{name}_{config}.npy")
+                    row = {"config": config, "spp": spp, "seconds": t["seconds"], "cpu_seconds": t["cpu_seconds"],
+                           "rmse": rmse(img, ref, ref_var), "mean": img.reshape(-1, 3).mean(0).tolist(),
+                           "load_average": t["load_average"]}
+                    cached.write_text(json.dumps(row))
                 rows.append(row)
                 print(f"  {config:9s} {spp:5d} spp {row['seconds']:8.2f} s  cpu {row['cpu_seconds']:8.2f} s  "
-                      f"RMSE {row['rmse']:.5f}  (load {row['load_average']})", flush=True)
+                      f"RMSE {row['rmse']:.5f}  (load {row['load_average']}{', cached' if row.get('cached') else ''})",
+                      flush=True)
         for r in rows:
             g = next((x for x in rows if x["config"] == "global" and x["spp"] == r["spp"]), None)
             if g and r["rmse"] > 0:
@@ -195,12 +211,16 @@ def main():
 def table(name, r):
     lines = [f"{name}: reference mean {np.round(r['reference_mean'], 4).tolist()}, its own noise (RMSE) "
              f"{r['reference_noise_rmse']:.5f}",
-             f"  {'config':9s} {'spp':>5s} {'time s':>8s} {'CPU s':>8s} {'RMSE':>9s} {'time x MSE vs global (CPU; wall)':>34s}"]
+             f"  {'config':9s} {'spp':>5s} {'time s':>8s} {'CPU s':>8s} {'load':>5s} {'RMSE':>9s} {'mean vs ref':>11s} "
+             f"{'time x MSE vs global (CPU; wall)':>34s}"]
+    ref_mean = float(np.mean(r["reference_mean"]))
     for x in r["rows"]:
         ratio = (f"{x['equal_error_vs_global_cpu']:.2f}x; {x['equal_error_vs_global_wall']:.2f}x"
                  if "equal_error_vs_global_cpu" in x else "")
+        bias = 100 * (float(np.mean(x["mean"])) / ref_mean - 1)
         lines.append(f"  {x['config']:9s} {x['spp']:5d} {x['seconds']:8.2f} {x['cpu_seconds']:8.2f} "
-                     f"{x['rmse']:9.5f} {ratio:>34s}")
+                     f"{x['load_average']:5.1f} {x['rmse']:9.5f} {bias:+10.2f}% {ratio:>34s}"
+                     f"{'  (cached)' if x.get('cached') else ''}")
     return "\n".join(lines)
 
 
@@ -216,7 +236,7 @@ def plot(results, out):
     if not scenes:
         return
     fig, axes = plt.subplots(1, len(scenes), figsize=(5.5 * len(scenes), 4.2), squeeze=False)
-    styles = {"grid": "o-", "global": "s-", "march": "^--"}
+    styles = {"grid": "o-", "global": "s-k", "march": "^--"}
     for ax, (name, r) in zip(axes[0], scenes):
         for config in dict.fromkeys(x["config"] for x in r["rows"]):
             pts = [x for x in r["rows"] if x["config"] == config]
