@@ -143,6 +143,7 @@ void analyseEffects(Scene& scene, const Integrator& integrator) {
   // Passes last: one may depend on what the others decided (a light's deep shadow map
   // runs only when the light casts shadows, b.runs("shadow_rays " + lightLabel(...))).
   for (const auto& pass : scene.passes) pass->declareEffects(b);
+  for (const auto& pass : scene.imagePasses) pass->declareEffects(b);
 
   scene.effects = b.finish("the '" + settings.type + "' integrator");
 }

@@ -1,5 +1,7 @@
 #include "core/camera/camera.h"
 
+#include <vector>
+
 #include "core/effects/effects.h"
 #include "core/params/params.h"
 
@@ -20,6 +22,19 @@ void Camera::readFrame(const Params& params) {
   if (length(right) < 1e-6f * length(up)) params.fail("up", "up is parallel to the view direction");
   right_ = normalize(right);
   up_ = cross(right_, forward_);
+  if (params.has("shutter")) {
+    std::vector<double> shutter = params.numbers("shutter");
+    if (shutter.size() != 2 || !(shutter[0] <= shutter[1]) || shutter[1] - shutter[0] > 1)
+      params.fail("shutter",
+                  "expected [open, close] in frames with open <= close and close - open <= 1, got " +
+                      describeJson(params.raw("shutter")));
+    shutterOpen_ = float(shutter[0]);
+    shutterClose_ = float(shutter[1]);
+  }
+}
+
+bool Camera::project(const Vec3f&, Vec2f&, float&) const {
+  return false;
 }
 
 RayDifferential Camera::generateDifferential(Vec2f filmPos, Vec2f lens, const Ray& centre, float scale) const {

@@ -28,17 +28,28 @@ class Camera {
   virtual bool isParallel() const { return false; }
   // Camera-space depth of a world point (distance along the view direction).
   float depth(const Vec3f& p) const { return dot(p - position_, forward_); }
+  // The film position (pixels, as generateRay takes them) of the world point p, and how
+  // many pixels one scene unit at p spans across the view; false when p is not in front of
+  // the camera, or the camera cannot project points (the default). A thin lens projects
+  // through its centre (points stay in focus).
+  virtual bool project(const Vec3f& p, Vec2f& film, float& pixelsPerUnit) const;
+  // camera.shutter: the interval the shutter is open, in frames from the frame's instant
+  // ([0, 0] by default: an instant). Only what is drawn after the tiles moves during it
+  // (particles' streaks); traced surfaces are seen at the frame's instant.
+  float shutterOpen() const { return shutterOpen_; }
+  float shutterClose() const { return shutterClose_; }
   const Vec3f& position() const { return position_; }
   const Vec3f& forward() const { return forward_; }
   const Vec3f& right() const { return right_; }
   const Vec3f& up() const { return up_; }
 
  protected:
-  // Reads position, look_at and up; up is made perpendicular to the view direction and
-  // image right is direction x up.
+  // Reads position, look_at, up and shutter; up is made perpendicular to the view
+  // direction and image right is direction x up.
   void readFrame(const Params& params);
 
   Vec3f position_, forward_{0, 0, -1}, right_{1, 0, 0}, up_{0, 1, 0};
+  float shutterOpen_ = 0, shutterClose_ = 0;
   int width_ = 1, height_ = 1;
 };
 

@@ -1,5 +1,7 @@
 // "orthographic": parallel rays along the view direction; height is the world-space
 // height of the view, the width follows the image's aspect ratio.
+#include <cmath>
+
 #include "core/camera/camera.h"
 #include "core/plugin/build_context.h"
 #include "core/plugin/registry.h"
@@ -16,6 +18,16 @@ class OrthographicCamera final : public Camera {
   }
 
   bool isParallel() const override { return true; }
+
+  // generateRay inverted; points behind the image plane are not seen.
+  bool project(const Vec3f& p, Vec2f& film, float& pixelsPerUnit) const override {
+    Vec3f v = p - position_;
+    if (!(dot(v, forward_) >= 0)) return false;
+    float perUnit = float(height_) / height_world_;
+    film = {0.5f * width_ + dot(v, right_) * perUnit, 0.5f * height_ - dot(v, up_) * perUnit};
+    pixelsPerUnit = perUnit;
+    return std::isfinite(film.x) && std::isfinite(film.y);
+  }
 
   Ray generateRay(Vec2f film, Vec2f) const override {
     float pixel = height_world_ / float(height_);

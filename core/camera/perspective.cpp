@@ -1,6 +1,7 @@
 // "perspective": a pinhole, or a thin lens when aperture (the lens radius) > 0,
 // focused on the plane at focus_distance along the view direction.
-// fov is the full angle across the image's smaller dimension.
+// fov is the full angle across the image's smaller dimension. project() maps a point
+// back to the film through the lens centre.
 #include <cmath>
 
 #include "core/camera/camera.h"
@@ -43,6 +44,18 @@ class PerspectiveCamera final : public Camera {
   }
 
   bool hasLens() const override { return aperture_ > 0; }
+
+  // generateRay inverted: d = forward + right x + up y at unit depth.
+  bool project(const Vec3f& p, Vec2f& film, float& pixelsPerUnit) const override {
+    Vec3f v = p - position_;
+    float z = dot(v, forward_);
+    if (!(z > 0)) return false;
+    float s = float(std::min(width_, height_));
+    float scale = s / (2 * tanHalfFov_ * z);  // pixels per unit at depth z
+    film = {0.5f * width_ + dot(v, right_) * scale, 0.5f * height_ - dot(v, up_) * scale};
+    pixelsPerUnit = scale;
+    return std::isfinite(film.x) && std::isfinite(film.y);
+  }
 
  private:
   float tanHalfFov_ = 1, aperture_ = 0, focusDistance_ = 1;

@@ -29,6 +29,12 @@ class Film {
   ImageChannels resolve(int spp, const std::vector<std::string>& aovs) const;
   int width() const { return width_; }
   int height() const { return height_; }
+  // After the tiles, for image passes (core/passes/image_pass.h): pixel (x, y)'s sums of
+  // coverage and of camera-space depth over its samples, and a radiance sum added on top
+  // (the variance moments stay those of the samples).
+  float alphaSum(int x, int y) const { return pixels_[size_t(y) * width_ + x].alpha; }
+  float depthSum(int x, int y) const { return pixels_[size_t(y) * width_ + x].depth; }
+  void addRadianceSum(int x, int y, const Color& sum) { pixels_[size_t(y) * width_ + x].radiance += sum; }
 
  private:
   struct Pixel {

@@ -201,16 +201,21 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
                                                       Params(defaultIntegrator, scene.name, "integrator"));
   scene.integratorSettings = scene.integrator->settings;
 
-  readMedia(root, context, scene);  // before the camera and the objects, which name media
+  // The camera before the media and the objects: parts that depend on the view (births
+  // per screen area) read it from the context. Its "medium" is resolved once the media are built.
+  std::optional<Params> cameraParams;
   if (root.has("camera")) {
-    Params cp = root.object("camera");
-    scene.cameraMedium = readCameraMedium(cp, scene);
-    scene.camera = context.create<Camera>(TypeCategory::Camera, cp);
+    cameraParams = root.object("camera");
+    cameraParams->ignore("medium");
+    scene.camera = context.create<Camera>(TypeCategory::Camera, *cameraParams);
   } else {
     Json defaults = Json::object({{"type", "perspective"}});
     scene.camera = context.create<Camera>(TypeCategory::Camera, Params(defaults, scene.name, "camera"));
   }
   scene.camera->setResolution(scene.film.width, scene.film.height);
+  context.setCamera(scene.camera.get());
+  readMedia(root, context, scene);  // before the objects, which name media
+  if (cameraParams) scene.cameraMedium = readCameraMedium(*cameraParams, scene);
 
   if (root.has("textures")) {
     Params table = root.object("textures");
@@ -359,6 +364,7 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
     }
   }
   buildPasses(root, scene, context);
+  scene.imagePasses = context.takeImagePasses();
   root.finish();
   scene.notes = context.notes();
   scene.inputFiles = context.resolvedFiles();

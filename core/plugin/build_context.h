@@ -22,6 +22,8 @@ namespace lancer {
 
 class Texture;
 class Shape;
+class Camera;
+class ImagePass;
 struct Prototype;
 
 // An object that a factory asks the scene to add besides itself (an area light's
@@ -127,6 +129,17 @@ class BuildContext {
   void addEmitter(EmitterObject object) { emitters_.push_back(std::move(object)); }
   std::vector<EmitterObject> takeEmitters() { return std::move(emitters_); }
 
+  // The scene's camera, built (with the film's resolution) before the media and the
+  // objects: for parts that depend on the view (a particle system's births per screen
+  // area). Null only while the camera itself is built.
+  const Camera* camera() const { return camera_; }
+  void setCamera(const Camera* camera) { camera_ = camera; }
+
+  // Work after the tiles that this part adds into the image (core/passes/image_pass.h),
+  // run in the order given. The pass's name and type are the caller's to set.
+  void addImagePass(std::shared_ptr<const ImagePass> pass) { imagePasses_.push_back(std::move(pass)); }
+  std::vector<std::shared_ptr<const ImagePass>> takeImagePasses() { return std::move(imagePasses_); }
+
   // Remarks for the render report ("sphere 'ball': gouraud falls back to phong").
   void note(const std::string& text) { notes_.push_back(text); }
   const std::vector<std::string>& notes() const { return notes_; }
@@ -143,6 +156,8 @@ class BuildContext {
   int frame_ = 0;
   MemoryBudget memory_;
   std::vector<EmitterObject> emitters_;
+  const Camera* camera_ = nullptr;
+  std::vector<std::shared_ptr<const ImagePass>> imagePasses_;
   std::vector<std::string> notes_;
   std::map<std::string, std::set<std::string>> pluginTypes_;
 };

@@ -12,6 +12,7 @@
 
 #include "core/effects/core_effects.h"
 #include "core/error.h"
+#include "core/render/film_layer.h"
 #include "core/render/pass_runner.h"
 
 namespace lancer {
@@ -113,6 +114,29 @@ RenderResult render(const RenderScene& scene, const RenderOptions& options, Rend
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (control.cancel.load()) throw Cancelled();
   for (const RayCounters& c : counters) result.rays += c;
+
+  // Image passes: light added into the finished tiles (core/passes/image_pass.h).
+  if (!scene.imagePasses.empty()) {
+    const int window[4] = {x0, y0, x1, y1};
+    FilmLayer layer(film, spp, window);
+    auto imageStart = std::chrono::steady_clock::now();
+    arena.execute([&] {
+      for (const auto& pass : scene.imagePasses) {
+        auto passStart = std::chrono::steady_clock::now();
+        control.passDone = 0;
+        control.passTotal = 0;
+        PassContext context(control.cancel, control.passDone, control.passTotal, threads);
+        pass->run(scene, layer, context);
+        if (control.cancel.load()) throw Cancelled();
+        PassRecord record{pass->name, pass->type, 0, false, false, "", true};
+        record.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - passStart).count();
+        result.passes.push_back(record);
+      }
+    });
+    result.imagePassSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - imageStart).count();
+    result.rays.nonFinite += layer.nonFinite();
+  }
   return result;
 }
 

@@ -32,6 +32,7 @@ struct PassRecord {
   double seconds = 0;
   bool cacheable = false, reused = false;
   std::string key;  // the cache key (empty when not cacheable)
+  bool afterImage = false;  // an image pass (core/passes/image_pass.h), run after the tiles
 };
 
 struct RenderResult {
@@ -41,12 +42,13 @@ struct RenderResult {
   RayCounters rays;
   double seconds = 0;      // the tiles
   double passSeconds = 0;  // every pass, and the integrator's prepare
+  double imagePassSeconds = 0;  // the image passes, after the tiles
   std::vector<PassRecord> passes;
 };
 
-// Runs the scene's passes (or reads them from the cache), prepares the integrator, then
-// renders the tiles, all inside one task arena of options.threads. Throws Cancelled when
-// control.cancel is set during a pass or the tiles.
+// Runs the scene's passes (or reads them from the cache), prepares the integrator, renders
+// the tiles, then runs the image passes, all inside one task arena of options.threads.
+// Throws Cancelled when control.cancel is set during a pass, the tiles or an image pass.
 RenderResult render(const RenderScene& scene, const RenderOptions& options, RenderControl& control);
 
 // The most threads a render takes (--threads, render(threads=)): far above the cores of

@@ -46,6 +46,8 @@ nlohmann::ordered_json sceneReport(const Scene& scene) {
   auto& passes = r["passes"] = nlohmann::ordered_json::array();
   for (const auto& p : scene.passes)
     passes.push_back({{"name", p->name}, {"type", p->type}, {"cacheable", p->cacheable()}});
+  for (const auto& p : scene.imagePasses)
+    passes.push_back({{"name", p->name}, {"type", p->type}, {"cacheable", false}, {"stage", "after_image"}});
   r["notes"] = scene.notes;
   auto& phases = r["phases_seconds"] = nlohmann::ordered_json::object();
   for (const std::string& p : scene.phaseOrder) phases[p] = scene.phaseSeconds.at(p);
@@ -59,6 +61,7 @@ nlohmann::ordered_json renderReport(const Scene& scene, const RenderResult& resu
   r["settings"]["threads"] = result.threads;
   r["phases_seconds"]["passes"] = result.passSeconds;
   r["phases_seconds"]["render"] = result.seconds;
+  if (!scene.imagePasses.empty()) r["phases_seconds"]["image_passes"] = result.imagePassSeconds;
   auto& passes = r["passes"] = nlohmann::ordered_json::array();
   for (const PassRecord& p : result.passes) {
     r["phases_seconds"]["pass " + p.name] = p.seconds;  // each pass is a phase of its own
@@ -67,7 +70,8 @@ nlohmann::ordered_json renderReport(const Scene& scene, const RenderResult& resu
                       {"seconds", p.seconds},
                       {"cacheable", p.cacheable},
                       {"reused", p.reused},
-                      {"key", p.key}});
+                      {"key", p.key},
+                      {"stage", p.afterImage ? "after_image" : "before_image"}});
   }
   const RayCounters& c = result.rays;
   uint64_t total = c.camera + c.shadow + c.reflection + c.refraction + c.transparency + c.medium;

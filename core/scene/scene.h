@@ -13,6 +13,7 @@
 #include "core/geometry/shape.h"
 #include "core/lights/light.h"
 #include "core/materials/material.h"
+#include "core/passes/image_pass.h"
 #include "core/passes/pass.h"
 #include "core/textures/texture.h"
 
@@ -106,6 +107,9 @@ struct Scene {
   // require), and its results by name: filled by render() before the first tile.
   std::vector<std::unique_ptr<Pass>> passes;
   mutable PassResults passResults;
+  // Work after the tiles that adds light into the image (core/passes/image_pass.h), in the
+  // order the parts gave it while they were built.
+  std::vector<std::shared_ptr<const ImagePass>> imagePasses;
   std::vector<std::filesystem::path> inputFiles;  // every file the scene read (cache keys)
   // The "media" table in file order; MediumId i > 0 is media[i - 1] (see medium()).
   std::vector<std::unique_ptr<Medium>> media;
