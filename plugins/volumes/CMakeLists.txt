@@ -5,13 +5,14 @@ find_package(OpenVDB REQUIRED)
 
 # The grid code, shared by the plugin, the tests and the fuzz target; registrations stay
 # in the plugin's own files.
-add_library(lancer_volumes STATIC grid_medium.cpp majorant_grid.cpp blackbody.cpp vdb_file.cpp)
+add_library(lancer_volumes STATIC grid_medium.cpp majorant_grid.cpp blackbody.cpp vdb_file.cpp
+            particle_system.cpp particle_points.cpp particle_grids.cpp)
 set_target_properties(lancer_volumes PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(lancer_volumes PUBLIC lancer_core OpenVDB::openvdb TBB::tbb)
 
 lancer_add_plugin(NAME volumes
-  TYPES medium:vdb
-  SOURCES plugin.cpp vdb_medium.cpp
+  TYPES medium:vdb medium:particles
+  SOURCES plugin.cpp vdb_medium.cpp particles_medium.cpp
   LIBRARIES lancer_volumes)
 
 # The procedural grids of the example scenes (scenes/data/cloud.vdb, plume.vdb) and of the
