@@ -15,9 +15,11 @@ constexpr float kMinRadius = 0.75f;  // pixels: the smallest footprint of a poin
 // Beyond this radius the weights' sum is taken as the disc's area instead of summed over
 // pixels that may lie far off the image (the two agree within 1% there).
 constexpr float kAnalyticRadius = 16.0f;
+// Pixels between the points of a streak: below the smallest footprint's width (1.5 px).
+constexpr float kStreakSpacing = 1.0f;
 
 // Spreads `flux` (radiance x pixel area) over the pixels near film position c, at depth z.
-void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& image) {
+void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& image, std::vector<float>& weights) {
   float r = std::max(radius, kMinRadius);
   float reach = r + 0.5f;
   int px0 = int(std::floor(c.x - reach)), px1 = int(std::floor(c.x + reach));
@@ -31,17 +33,24 @@ void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& i
     sum = kPi * double(r) * r;
     px0 = std::max(px0, image.x0()), px1 = std::min(px1, image.x1() - 1);
     py0 = std::max(py0, image.y0()), py1 = std::min(py1, image.y1() - 1);
-  } else {
+    if (px0 > px1 || py0 > py1) return;
+    Color perWeight = flux * float(1 / sum);
     for (int y = py0; y <= py1; ++y)
-      for (int x = px0; x <= px1; ++x) sum += weight(x, y);
+      for (int x = px0; x <= px1; ++x)
+        if (float w = weight(x, y); w > 0) image.add(x, y, perWeight * (w * image.visibility(x, y, z)));
+    return;
   }
+  // Small footprints: the weights once, summed over every pixel (on the image or not).
+  const int nx = px1 - px0 + 1;
+  weights.resize(size_t(nx) * size_t(py1 - py0 + 1));
+  for (int y = py0; y <= py1; ++y)
+    for (int x = px0; x <= px1; ++x) sum += weights[size_t(y - py0) * nx + (x - px0)] = weight(x, y);
   if (!(sum > 0)) return;
   Color perWeight = flux * float(1 / sum);
   for (int y = std::max(py0, image.y0()); y <= std::min(py1, image.y1() - 1); ++y)
-    for (int x = std::max(px0, image.x0()); x <= std::min(px1, image.x1() - 1); ++x) {
-      float w = weight(x, y);
-      if (w > 0) image.add(x, y, perWeight * (w * image.visibility(x, y, z)));
-    }
+    for (int x = std::max(px0, image.x0()); x <= std::min(px1, image.x1() - 1); ++x)
+      if (float w = weights[size_t(y - py0) * nx + (x - px0)]; w > 0)
+        image.add(x, y, perWeight * (w * image.visibility(x, y, z)));
 }
 
 }  // namespace
@@ -49,6 +58,7 @@ void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& i
 SplatStats splatParticles(const Frame& frame, const Camera& camera, float brightness, ImageLayer& image,
                           const PassContext* ctx) {
   SplatStats stats;
+  std::vector<float> weights;
   const float open = camera.shutterOpen(), close = camera.shutterClose();
   const bool streaks = close > open;
   const float margin = 4;  // pixels: a point just off the image still reaches into it
@@ -73,7 +83,7 @@ SplatStats splatParticles(const Frame& frame, const Camera& camera, float bright
         ++stats.outside;
         continue;
       }
-      splatPoint(f, r, camera.depth(p.position), radiance * float(kPi * r * r), image);
+      splatPoint(f, r, camera.depth(p.position), radiance * float(kPi * r * r), image, weights);
       ++stats.drawn;
       continue;
     }
@@ -94,7 +104,7 @@ SplatStats splatParticles(const Frame& frame, const Camera& camera, float bright
       ++stats.outside;
       continue;
     }
-    int n = int(std::min(4096.0f, std::ceil(length / 0.5f))) + 1;
+    int n = int(std::min(4096.0f, std::ceil(length / kStreakSpacing))) + 1;
     // The point's flux at the frame's instant, spread along the path.
     Vec2f f0;
     float u0;
@@ -106,7 +116,7 @@ SplatStats splatParticles(const Frame& frame, const Camera& camera, float bright
       Vec2f f;
       float perUnit;
       if (!camera.project(q, f, perUnit)) continue;
-      splatPoint(f, p.size * perUnit, camera.depth(q), share, image);
+      splatPoint(f, p.size * perUnit, camera.depth(q), share, image, weights);
     }
     ++stats.drawn;
   }

@@ -15,7 +15,7 @@
 // Streaks (Reeves drew them so): with camera.shutter = [open, close] and close > open, a
 // particle moves from p + open v to p + close v during the shutter (the simulation's
 // motion is exactly linear within a frame), and its flux is spread evenly along that path:
-// N = ceil(length in pixels / 0.5) + 1 points, each with F / N and its own depth. A streak
+// N = ceil(length in pixels) + 1 points, each with F / N and its own depth. A streak
 // carries the same light as the point, as the time average of a moving disc does.
 #pragma once
 #include <memory>
