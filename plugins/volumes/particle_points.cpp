@@ -19,7 +19,8 @@ constexpr float kAnalyticRadius = 16.0f;
 constexpr float kStreakSpacing = 1.0f;
 
 // Spreads `flux` (radiance x pixel area) over the pixels near film position c, at depth z.
-void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& image, std::vector<float>& weights) {
+void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& image,
+                std::vector<float>& weights) {
   float r = std::max(radius, kMinRadius);
   float reach = r + 0.5f;
   int px0 = int(std::floor(c.x - reach)), px1 = int(std::floor(c.x + reach));
