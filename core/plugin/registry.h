@@ -35,7 +35,8 @@ class Medium;
 // Material::nullSurface, SceneObject's media, curves and instances.
 // 6: Light::projection and Light::shadowMethod (the "shadow_method" category).
 // 7: MajorantSegment::uniform (segments of constant coefficients: ray marching),
-// ShadowMethod::holdsMedia.
+// ShadowMethod::holdsMedia, image passes (BuildContext::addImagePass), Camera::project and
+// the camera's shutter, BuildContext::camera.
 constexpr int kPluginAbiVersion = 7;
 
 // A category of types, by name: "shape", "material", ... The core's categories are
