@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import lancer
-from render_helpers import REPO, build_dir
+from render_helpers import REPO, build_dir, render
 
 
 def rmse(a, b):
@@ -53,6 +53,53 @@ def regenerate_reference(scene, exr, npy, spp, settings, shape):
     assert image.shape == shape
     np.save(npy, image)
     print(f"wrote {exr} and {npy}")
+
+
+class SceneCases:
+    """Scenes of scenes/ rendered small against stored references, as the scene test files
+    use them. `cases` maps a name to (scene file, settings, spp, RMSE tolerance, control
+    settings); the references are tests/reference/PREFIX_NAME_WxH.{exr,npy}."""
+
+    def __init__(self, prefix, cases):
+        self.prefix, self.cases = prefix, cases
+
+    def paths(self, name):
+        """(scene path, reference EXR, reference .npy, image shape) of a case."""
+        scene, settings, _, _, _ = self.cases[name]
+        w = next(s for s in settings if s.startswith("film.width=")).split("=")[1]
+        h = next(s for s in settings if s.startswith("film.height=")).split("=")[1]
+        stem = REPO / "tests" / "reference" / f"{self.prefix}_{name}_{w}x{h}"
+        return REPO / "scenes" / scene, stem.with_suffix(".exr"), stem.with_suffix(".npy"), (int(h), int(w), 3)
+
+    def render(self, name, extra=()):
+        _, settings, spp, _, _ = self.cases[name]
+        return render(self.paths(name)[0], spp=spp, overrides=settings + list(extra))
+
+    def check_reference(self, name):
+        """Renders the case and asserts it within its tolerance of the reference; returns the
+        image for the caller's own checks."""
+        _, _, npy, shape = self.paths(name)
+        ref = load_reference(npy, shape)
+        img = self.render(name)
+        e_rmse, e_max = rmse(img, ref), max_abs(img, ref)
+        print(f"{name} reference: RMSE {e_rmse:.3g}, max abs {e_max:.3g}")
+        assert e_rmse < self.cases[name][3]
+        return img
+
+    def check_control(self, name):
+        """The control: the case with its control settings falls outside the tolerance."""
+        _, _, npy, shape = self.paths(name)
+        ref = load_reference(npy, shape)
+        control = self.cases[name][4]
+        e_rmse = rmse(self.render(name, control), ref)
+        print(f"{name} control {control}: RMSE {e_rmse:.3g}")
+        assert e_rmse > self.cases[name][3]
+
+    def regenerate(self, names=None):
+        for name in names or self.cases:
+            path, exr, npy, shape = self.paths(name)
+            _, settings, spp, _, _ = self.cases[name]
+            regenerate_reference(path.relative_to(REPO), exr, npy, spp, settings, shape)
 
 
 def main(regenerate):

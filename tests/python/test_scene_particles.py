@@ -23,11 +23,8 @@ import subprocess
 import numpy as np
 import pytest
 
-import lancer
 from render_helpers import REPO, build_dir, effect, render
-from reference_images import load_reference, main, max_abs, regenerate_reference, rmse
-
-REFERENCES = REPO / "tests" / "reference"
+from reference_images import SceneCases, main
 
 # name: (scene, settings, spp, rmse tolerance, control settings)
 CASES = {
@@ -38,40 +35,18 @@ CASES = {
                   # the shutter open 0.8 frames instead of 1 (shorter streaks): RMSE 4.3e-3
                   ["camera.shutter=[-0.8, 0]"]),
 }
-
-
-def paths(name):
-    scene, settings, spp, _, _ = CASES[name]
-    w = next(s for s in settings if s.startswith("film.width=")).split("=")[1]
-    h = next(s for s in settings if s.startswith("film.height=")).split("=")[1]
-    stem = f"particles_{name}_{w}x{h}"
-    return REPO / "scenes" / scene, REFERENCES / f"{stem}.exr", REFERENCES / f"{stem}.npy", (int(h), int(w), 3)
-
-
-def render_case(name, extra=()):
-    scene, settings, spp, _, _ = CASES[name]
-    return render(paths(name)[0], spp=spp, overrides=settings + list(extra))
+SCENES = SceneCases("particles", CASES)
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_particle_scene_matches_reference(name):
-    _, _, npy, shape = paths(name)
-    ref = load_reference(npy, shape)
-    img = render_case(name)
-    e_rmse, e_max = rmse(img, ref), max_abs(img, ref)
-    print(f"{name} reference: RMSE {e_rmse:.3g}, max abs {e_max:.3g}")
-    assert e_rmse < CASES[name][3]
+    img = SCENES.check_reference(name)
     assert any(p["name"] == "volumes" and "particles" in p["types"] for p in img.report["plugins"])
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_particle_scene_tolerance_catches_a_small_change(name):
-    _, _, npy, shape = paths(name)
-    ref = load_reference(npy, shape)
-    img = render_case(name, CASES[name][4])
-    e_rmse = rmse(img, ref)
-    print(f"{name} control {CASES[name][4]}: RMSE {e_rmse:.3g}")
-    assert e_rmse > CASES[name][3]
+    SCENES.check_control(name)
 
 
 def small_fire(**extra):
@@ -154,9 +129,7 @@ def test_bad_input_is_one_line_with_file_and_path(tmp_path):
 
 
 def regenerate():
-    for name, (scene, settings, spp, _, _) in CASES.items():
-        path, exr, npy, shape = paths(name)
-        regenerate_reference(path.relative_to(REPO), exr, npy, spp, settings, shape)
+    SCENES.regenerate()
 
 
 if __name__ == "__main__":

@@ -17,10 +17,7 @@ comments).
 """
 import pytest
 
-from render_helpers import REPO, render
-from reference_images import load_reference, main, max_abs, regenerate_reference, rmse
-
-REFERENCES = REPO / "tests" / "reference"
+from reference_images import SceneCases, main
 
 # name: (scene, settings, spp, rmse tolerance, control settings)
 CASES = {
@@ -31,47 +28,23 @@ CASES = {
               # the fire's blackbody scale 4 -> 3.6: RMSE 2.3e-3 (the same paths, dimmer fire)
               ["media.plume.blackbody_scale=3.6"]),
 }
-
-
-def paths(name):
-    scene, settings, spp, _, _ = CASES[name]
-    w = next(s for s in settings if s.startswith("film.width=")).split("=")[1]
-    h = next(s for s in settings if s.startswith("film.height=")).split("=")[1]
-    stem = f"volumes_{name}_{w}x{h}"
-    return REPO / "scenes" / scene, REFERENCES / f"{stem}.exr", REFERENCES / f"{stem}.npy", (int(h), int(w), 3)
-
-
-def render_case(name, extra=()):
-    scene, settings, spp, _, _ = CASES[name]
-    return render(paths(name)[0], spp=spp, overrides=settings + list(extra))
+SCENES = SceneCases("volumes", CASES)
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_volume_scene_matches_reference(name):
-    _, _, npy, shape = paths(name)
-    ref = load_reference(npy, shape)
-    img = render_case(name)
-    e_rmse, e_max = rmse(img, ref), max_abs(img, ref)
-    print(f"{name} reference: RMSE {e_rmse:.3g}, max abs {e_max:.3g}")
-    assert e_rmse < CASES[name][3]
+    img = SCENES.check_reference(name)
     assert img.report["nonfinite_samples"] == 0
     assert any(p["name"] == "volumes" for p in img.report["plugins"])
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_volume_scene_tolerance_catches_a_small_change(name):
-    _, _, npy, shape = paths(name)
-    ref = load_reference(npy, shape)
-    img = render_case(name, CASES[name][4])
-    e_rmse = rmse(img, ref)
-    print(f"{name} control {CASES[name][4]}: RMSE {e_rmse:.3g}")
-    assert e_rmse > CASES[name][3]
+    SCENES.check_control(name)
 
 
 def regenerate():
-    for name, (scene, settings, spp, _, _) in CASES.items():
-        path, exr, npy, shape = paths(name)
-        regenerate_reference(path.relative_to(REPO), exr, npy, spp, settings, shape)
+    SCENES.regenerate()
 
 
 if __name__ == "__main__":
