@@ -88,7 +88,7 @@ SANITIZER_CMAKE := cmake -S . -B $(SANITIZER_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=
 # implementation through a sized delete of 1 byte, which ASan reports at the exit of every
 # process that made a TextureSystem (docs/hardening.md, "Suppressions").
 SANITIZER_ENV := CCACHE_NOHASHDIR=1 ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:new_delete_type_mismatch=0 \
-  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp
 
 $(SANITIZER_BUILD)/CMakeCache.txt: | fuzz-deps
 	$(SANITIZER_CMAKE)
