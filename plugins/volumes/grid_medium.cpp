@@ -77,7 +77,20 @@ class GridMedium final : public Medium {
     Vec3d unit = density_.indexToWorld().vector(Vec3d(1, 0, 0));
     voxelSize_ = float(length(unit));
     emits_ = (temperature_ || emission_) && !isBlack(options_.sigmaA) && options_.scale > 0;
+    if (options_.autoMajorant && !options_.rayMarch) {
+      float fraction =
+          majorants_.globalMaximum() > 0 ? majorants_.meanMaximum() / majorants_.globalMaximum() : 0;
+      options_.globalMajorant = fraction > kAutoGlobalAbove;
+      char buf[200];
+      std::snprintf(
+          buf, sizeof buf,
+          "majorant auto: %s (the cells' mean majorant is %.0f%% of the largest; global above %.0f%%)",
+          options_.globalMajorant ? "global" : "grid", 100 * fraction, 100 * kAutoGlobalAbove);
+      autoChoice_ = buf;
+    }
   }
+
+  const std::string& autoChoice() const { return autoChoice_; }
 
   void majorants(const Vec3f& origin, const Vec3f& direction, float tMax,
                  MajorantVisitor& visitor) const override {
@@ -209,6 +222,7 @@ class GridMedium final : public Medium {
   Color sigmaTPerDensity_;
   float voxelSize_ = 1;
   bool emits_ = false;
+  std::string autoChoice_;  // why "auto" chose what it chose, for the report
 };
 
 }  // namespace
@@ -229,7 +243,9 @@ GridMediumOptions readGridMediumOptions(const Params& params) {
   o.phase = readPhaseFunction(params, "phase");
   o.toWorld = readTransform(params, "transform");
   if (o.toWorld.determinant() == 0) params.fail("transform", "is singular (determinant 0)");
-  o.globalMajorant = params.choice("majorant", {"grid", "global"}, "grid") == "global";
+  const std::string majorant = params.choice("majorant", {"auto", "grid", "global"}, "auto");
+  o.autoMajorant = majorant == "auto";
+  o.globalMajorant = majorant == "global";
   o.majorantCell = params.integer("majorant_cell", 8, 1);
   if (o.majorantCell > 4096) params.fail("majorant_cell", "must be at most 4096 voxels");
   o.residualRatio =
@@ -271,7 +287,7 @@ std::unique_ptr<Medium> makeGridMedium(VolumeGrids grids, GridMediumOptions opti
   char buf[200];
   std::snprintf(buf, sizeof buf, "%s: majorant grid %dx%dx%d cells of %d voxels built in %.3f s",
                 params.path().c_str(), n.x(), n.y(), n.z(), majorants.cellVoxels(), seconds);
-  context.note(buf);
+  context.note(buf + (medium->autoChoice().empty() ? std::string() : "; " + medium->autoChoice()));
   return medium;
 }
 

@@ -10,7 +10,8 @@
 //   "temperature_offset": 0,         kelvin added after the scale (default 0)
 //   "blackbody_scale": 1,            Le = blackbody_scale * blackbodyRadiance(T) (blackbody.h)
 //   "transform": [...],              placed in the scene after the grid's own index-to-world map
-//   "majorant": "grid" | "global",   per-cell majorants walked by DDA, or one for the whole grid
+//   "majorant": "auto" | "grid" | "global", per-cell majorants walked by DDA, or one for the
+//                                    whole grid; auto (default) picks by kAutoGlobalAbove
 //   "majorant_cell": 8,              edge of a majorant cell, in voxels (an accuracy/cost knob)
 //   "shadow_tracking": "residual_ratio" | "ratio",
 //   "integration": "tracking" | "ray_march",  unbiased null-collision tracking, or the
@@ -32,6 +33,15 @@
 // cell (Amanatides-Woo DDA in index space, where t is the same distance as in the world:
 // the map is affine), one MajorantSegment per cell with a non-zero majorant.
 //
+// "auto": the cells pay for their walk where they save collisions. The mean of the cells'
+// maxima over the box, against the largest, is the fraction of a global majorant's
+// tentative collisions that the cells still make; above kAutoGlobalAbove (a dense grid,
+// where one majorant is nearly tight) the walk costs more than it saves and the medium
+// takes the global majorant. Measured (benchmarks/volumes, equal error against global):
+// the grid gives 5.6x on the sparse smoke (fraction 0.05) and 0.72-0.95x on the dense
+// 256^3 cloud (0.46); the threshold 0.4 lies between, nearer the dense side since the
+// grid's loss there is small. The report's note gives the fraction and the choice.
+//
 // Ray marching hands back segments of `step` voxels, each uniform (MajorantSegment::uniform)
 // with the coefficients at its midpoint: transmittance is exp(-sum sigma_t h), and free
 // flights are exact within each step. Biased by the midpoint rule, at a fixed cost per unit
@@ -50,6 +60,8 @@ namespace lancer {
 class Params;
 class BuildContext;
 
+constexpr float kAutoGlobalAbove = 0.4f;
+
 struct VolumeGrids {
   openvdb::FloatGrid::ConstPtr density;      // required
   openvdb::FloatGrid::ConstPtr temperature;  // optional (null)
@@ -65,6 +77,7 @@ struct GridMediumOptions {
   std::shared_ptr<PhaseFunction> phase;
   Transform toWorld;  // after each grid's own index-to-world map
   bool globalMajorant = false;
+  bool autoMajorant = true;  // "majorant": "auto": grid or global by the grid's own majorants
   int majorantCell = 8;
   bool residualRatio = true;
   bool rayMarch = false;

@@ -73,7 +73,12 @@ MajorantGrid::MajorantGrid(const openvdb::FloatGrid& grid, int cellVoxels, bool 
           c.max = std::max(c.max, value);
         }
   }
-  for (const Cell& c : cells_) globalMax_ = std::max(globalMax_, c.max);
+  double sum = 0;
+  for (const Cell& c : cells_) {
+    globalMax_ = std::max(globalMax_, c.max);
+    sum += c.max;
+  }
+  meanMax_ = float(sum / double(cells_.size()));
   if (!withMinimum) return;
 
   // Minima: every voxel of each non-empty cell's dilation, through an accessor per task.

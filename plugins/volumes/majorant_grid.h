@@ -30,6 +30,10 @@ class MajorantGrid {
   openvdb::Vec3d boxMin() const { return origin_; }
   openvdb::Vec3d boxMax() const { return end_; }
   float globalMaximum() const { return globalMax_; }
+  // The mean of the cells' maxima over the whole grid of cells, empty ones included: the
+  // fraction meanMaximum() / globalMaximum() of the tentative collisions one global
+  // majorant would make that the cells still make.
+  float meanMaximum() const { return meanMax_; }
   int cellVoxels() const { return cell_; }
   openvdb::Coord dims() const { return dims_; }
   float maximum(int i, int j, int k) const { return cells_[index(i, j, k)].max; }
@@ -53,7 +57,7 @@ class MajorantGrid {
   openvdb::Vec3d end_;     // the far corner of the box (not of the last cells)
   openvdb::Coord dims_{0, 0, 0};
   int cell_ = 8;
-  float globalMax_ = 0;
+  float globalMax_ = 0, meanMax_ = 0;
   std::vector<Cell> cells_;
 };
 

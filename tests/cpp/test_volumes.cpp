@@ -15,6 +15,8 @@
 //   - VdbMedium.MissesAndEmptyGridsCostNoLookup: counted density lookups: none for rays that
 //     miss or end before the box, nor for an empty grid and a semi-infinite ray, nor for
 //     residual ratio tracking where its control is exact; plain ratio tracking there does.
+//   - VdbMedium.AutoMajorantPicksByTheCells: a solid block takes one global majorant, one
+//     dense voxel in a faint box the grid (control: "grid" and "global" given explicitly).
 //   - VdbMedium.DenseGridsStayFinite: density 1e8: T = 0, flights end at the entry.
 //   - Blackbody.*: Planck's law integrates to sigma T^4 / pi; the colours' chromaticities
 //     lie on the Planckian locus (published CIE 1931 values) within 0.005 (the
@@ -100,7 +102,8 @@ TEST_CASE("VdbMedium.SlabTransmittanceIsBeerLambert") {
   const double control = std::exp(-sigmaT * 2.1);
   for (const char* tracking : {"residual_ratio", "ratio"}) {
     INFO(tracking);
-    auto m = mediumOf(grid, Json{{"sigma_a", 0.3}, {"sigma_s", 0.2}, {"shadow_tracking", tracking}});
+    auto m = mediumOf(
+        grid, Json{{"sigma_a", 0.3}, {"sigma_s", 0.2}, {"shadow_tracking", tracking}, {"majorant", "grid"}});
     Estimate all = meanTransmittance(*m, origin, dir, 1e30f, 40000);
     CHECK(std::abs(all.mean - through) < 4 * all.stderror + 1e-5);
     CHECK(std::abs(all.mean - control) > 4 * all.stderror + 1e-5);
@@ -205,7 +208,7 @@ TEST_CASE("VdbMedium.TrackingIsUnbiased") {
                      float(0.5 + 0.45 * std::sin(0.7 * i) * std::cos(0.4 * j + 0.3 * k)));
   const Vec3f o(-0.2f, 0.31f, 0.52f);
   const Vec3f d = normalize(Vec3f(1.f, 0.35f, 0.12f));
-  Json base{{"sigma_a", 0.0}, {"sigma_s", 1.5}};
+  Json base{{"sigma_a", 0.0}, {"sigma_s", 1.5}, {"majorant", "grid"}};
   Json fine = base;
   fine["integration"] = "ray_march";
   fine["step"] = 0.01;
@@ -258,8 +261,8 @@ TEST_CASE("VdbMedium.MissesAndEmptyGridsCostNoLookup") {
   // plain ratio tracking looks up (the control of the count).
   auto wide = makeGrid(0.1);
   wide->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(31)), 1.f, true);
-  auto residual = mediumOf(wide, Json{{"sigma_s", 1.0}});
-  auto ratio = mediumOf(wide, Json{{"sigma_s", 1.0}, {"shadow_tracking", "ratio"}});
+  auto residual = mediumOf(wide, Json{{"sigma_s", 1.0}, {"majorant", "grid"}});
+  auto ratio = mediumOf(wide, Json{{"sigma_s", 1.0}, {"shadow_tracking", "ratio"}, {"majorant", "grid"}});
   uint64_t residualLookups = 0, ratioLookups = 0;
   for (int i = 0; i < 100; ++i) {
     uint64_t a = densityLookupsOnThisThread();
@@ -453,4 +456,26 @@ TEST_CASE("VolumeGrids.CommittedGridsMatchTheGenerator") {
   CHECK_FALSE(same(*gridFromFile(data + "cloud.vdb", "density"),
                    *gridFromFile((dir / "cloud.vdb").string(), "density")));
   fs::remove_all(dir);
+}
+
+TEST_CASE("VdbMedium.AutoMajorantPicksByTheCells") {
+  auto block = makeGrid(0.1);
+  block->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(31)), 1.f, true);
+  auto sparse = makeGrid(0.1);
+  sparse->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(31)), 0.01f, true);
+  sparse->tree().setValue(openvdb::Coord(16), 5.f);
+  auto segments = [](const Medium& m) {
+    int n = 0;
+    forEachMajorant(m, Vec3f(-1, 1.65f, 1.65f), Vec3f(1, 0, 0), 1e30f, [&](const MajorantSegment&) {
+      ++n;
+      return true;
+    });
+    return n;
+  };
+  CHECK(segments(*mediumOf(block, Json::object())) == 1);
+  CHECK(mediumOf(block, Json::object())->describe().find("one global majorant") != std::string::npos);
+  CHECK(segments(*mediumOf(sparse, Json::object())) > 1);
+  // Control: the explicit choices override auto either way.
+  CHECK(segments(*mediumOf(block, Json{{"majorant", "grid"}})) > 1);
+  CHECK(segments(*mediumOf(sparse, Json{{"majorant", "global"}})) == 1);
 }

@@ -22,7 +22,7 @@ from reference_images import SceneCases, main
 # name: (scene, settings, spp, rmse tolerance, control settings)
 CASES = {
     "cloud": ("cloud.json", ["film.width=64", "film.height=48", "integrator.max_depth=12"], 8, 4e-3,
-              # the cloud's density scale 12 -> 11: RMSE 0.139 (the paths part ways)
+              # the cloud's density scale 12 -> 11: RMSE 0.157 (the paths part ways)
               ["media.cloud.scale=11"]),
     "smoke": ("smoke.json", ["film.width=48", "film.height=64"], 8, 1e-3,
               # the fire's blackbody scale 4 -> 3.6: RMSE 2.3e-3 (the same paths, dimmer fire)

@@ -24,7 +24,8 @@
                and a dim sky. The strands are written as a .strands file (seed 11).
   vdb_smoke, vdb_cloud  benchmarks/volumes/volume_scenes.py: the shared smoke grid (smoke1.vdb,
                sparse) and the 256^3 procedural cloud (dense) as lancer vdb media (default
-               majorant grid, cells of 8 voxels) in null boxes, a directional sun and a
+               majorant choice, auto: the grid of 8-voxel cells for the smoke, one global
+               majorant for the cloud) in null boxes, a directional sun and a
                constant sky, max_depth 16; Mitsuba's heterogeneous medium on the same grid
                (convert.py). The grids and .vol files go to out/peers/mitsuba/volumes/
   medium_sphere a sphere of coloured scattering medium (null boundary; sigma_s 1.0/1.6/2.4,
@@ -178,7 +179,8 @@ def load(name):
 
 def volume_scene(which):
     """benchmarks/volumes/volume_scenes.py's smoke (the shared smoke1.vdb) or 256^3 cloud,
-    lancer's default majorant grid; FileNotFoundError when the smoke grid is absent."""
+    with lancer's default majorant choice (auto: the grid for the smoke, one global majorant
+    for the dense cloud); FileNotFoundError when the smoke grid is absent."""
     import sys
     sys.path.insert(0, str(REPO / "benchmarks" / "volumes"))
     import volume_scenes
