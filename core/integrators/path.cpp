@@ -412,13 +412,9 @@ class PathIntegrator final : public Integrator {
     if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, m.pdf(sc, ls.wi));
     if (e.shadowTest) {
       if constexpr (kMedia) {
-        // A light whose shadow method holds the media (a deep shadow map built with them)
-        // answers for it; the others are traced through the media.
         MediumId start = cosG > 0 ? medium : shaded.object->crossedMedium(sc.frontFace, medium);
-        Color transmittance =
-            e.light && e.light->shadowMethod && e.light->shadowMethod->holdsMedia()
-                ? Color(e.light->shadowMethod->transmittance(scene, hit.p, hit.pError, hit.ng, ls, counters))
-                : shadowTransmittanceInMedia(scene, hit.p, hit.pError, hit.ng, ls, start, samples, counters);
+        Color transmittance = lightTransmittanceInMedia(scene, e.light, hit.p, hit.pError, hit.ng, ls, start,
+                                                        samples, counters);
         if (isBlack(transmittance)) return Color(0.f);
         c *= transmittance;
       } else {
@@ -445,9 +441,8 @@ class PathIntegrator final : public Integrator {
     Color c = ls.value * (f / selectPdf_);
     if (lightPdf > 0 && e.mis) c *= powerHeuristic(selectPdf_ * lightPdf, phase.pdf(wo, ls.wi));
     if (e.shadowTest)
-      c *= e.light && e.light->shadowMethod && e.light->shadowMethod->holdsMedia()
-               ? Color(e.light->shadowMethod->transmittance(scene, p, Vec3f(0.f), Vec3f(0.f), ls, counters))
-               : shadowTransmittanceInMedia(scene, p, Vec3f(0.f), Vec3f(0.f), ls, medium, samples, counters);
+      c *=
+          lightTransmittanceInMedia(scene, e.light, p, Vec3f(0.f), Vec3f(0.f), ls, medium, samples, counters);
     return c;
   }
 

@@ -29,4 +29,16 @@ Color shadowTransmittanceInMedia(const Scene& scene, const Vec3f& p, const Vec3f
                                  const LightSample& ls, MediumId medium, SampleStream& samples,
                                  RayCounters& counters);
 
+// The visibility of a light sample from p in `medium` under the light's shadow method,
+// when the method holds the media (a deep shadow map built with them: one lookup answers
+// for surfaces and media alike); else traced through the media as above. light may be
+// null (an emitting surface without a Light of its own).
+inline Color lightTransmittanceInMedia(const Scene& scene, const Light* light, const Vec3f& p,
+                                       const Vec3f& pError, const Vec3f& ng, const LightSample& ls,
+                                       MediumId medium, SampleStream& samples, RayCounters& counters) {
+  if (light && light->shadowMethod && light->shadowMethod->holdsMedia())
+    return Color(light->shadowMethod->transmittance(scene, p, pError, ng, ls, counters));
+  return shadowTransmittanceInMedia(scene, p, pError, ng, ls, medium, samples, counters);
+}
+
 }  // namespace lancer

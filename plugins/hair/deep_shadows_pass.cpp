@@ -201,11 +201,8 @@ class DeepShadowsPass final : public Pass {
           // Jittered: a uniform point in the texel per ray (deterministic per texel and ray).
           SampleStream jitter(0x6473686d /* "dshm" */, texel, uint32_t(k));
           Vec2f u = jitter.next2D();
-          if (media)
-            traceTexelRayInMedia(scene, *map, face, x + u.x, y + u.y, k, transparentShadows,
-                                 knobs_.volumeSteps, jitter, crossings);
-          else
-            traceTexelRay(scene, *map, face, x + u.x, y + u.y, k, transparentShadows, crossings);
+          traceTexelRay(scene, *map, face, x + u.x, y + u.y, k, transparentShadows,
+                        media ? knobs_.volumeSteps : 0, jitter, crossings);
         }
         buildExactFunction(crossings, knobs_.raysPerTexel, rayVisibility, exact);
         rowExact[row] += exact.size();
@@ -240,7 +237,7 @@ class DeepShadowsPass final : public Pass {
   // and the files they read; the camera, film and frame-independent parts are left out.
   // With the build's own version: a map cached by an older algorithm is not read back.
   std::string cacheKey(const Scene& scene) const override {
-    // Whether the media run changes what the map holds (traceTexelRayInMedia), and the
+    // Whether the media run changes what the map holds (traceTexelRay), and the
     // integrator is not part of contentKey: the same scene under whitted and under path.
     return ContentHash()
         .add(contentKey(scene, *this))
@@ -259,72 +256,50 @@ class DeepShadowsPass final : public Pass {
   // would see it (core/integrators/shadow_rays.cpp): the shadow-ray mask (casts_shadows),
   // alpha cut-outs stepped over (intersectSurface), transparency t when transparent
   // shadows run, else every surface opaque (tau = 0, and nothing behind it counts).
-  static void traceTexelRay(const Scene& scene, const DeepShadowMap& map, int face, float x, float y, int k,
-                            bool transparentShadows, std::vector<Crossing>& out) {
-    Ray r;
-    Vec3f d;
-    map.texelRay(face, x, y, r.origin, d);
-    r.direction = d;
-    r.mask = kShadowRayMask;
-    if (!isValidRay(r)) return;
-    for (int n = 0; n < kMaxHitsPerRay; ++n) {
-      RayHit rh;
-      if (!intersectSurface(scene, r, rh)) return;
-      const SceneObject& object = scene.objectOf(rh);
-      SurfaceHit hit = object.shape->surfaceHit(r, rh);
-      const Transparency& transparency = object.material->transparency;
-      float tau = 0;
-      // The traced shadow ray goes the other way (-d); the transparency reads |cos| only.
-      if (transparentShadows && transparency.enabled())
-        tau = std::clamp(transparency.at(dot(hit.ns, -d), pointQuery(object, hit)), 0.0f, 1.0f);
-      out.push_back({map.depthOf(hit.p), k, tau});
-      if (tau <= 0) return;
-      // On from just past the surface, as the shadow ray does.
-      r.origin = offsetRayOrigin(hit.p, hit.pError, hit.ng, d);
-      r.tMin = 0;
-      r.tMax = std::numeric_limits<float>::infinity();
-    }
-  }
-
-  // The same walk when the scene has media (the analysis runs "media"): null surfaces are
-  // seen too, to follow the medium the ray is in, and each stretch of the ray in a medium
-  // adds volumeSteps crossings, one per equal piece at its middle, with tau the piece's
+  //
+  // With media (volumeSteps > 0: the analysis runs "media"), null surfaces are seen too, to
+  // follow the medium the ray is in, and each stretch of the ray in a medium adds
+  // volumeSteps crossings, one per equal piece at its middle, with tau the piece's
   // transmittance (residual ratio tracking, core/media/tracking.h: unbiased, and exact in
   // a homogeneous medium; the channels' mean, as the map is grey). So V_k becomes a
   // staircase under the medium's exp(-int sigma_t), which the texel's rays and the
   // compression smooth. The pieces cover the medium's own extent in the stretch (its
   // majorant segments: a grid's box); a stretch that leaves the scene in an unbounded
   // medium ends kUnboundedMediumDepth beyond its start. The light's own medium: startMedium.
-  static void traceTexelRayInMedia(const Scene& scene, const DeepShadowMap& map, int face, float x, float y,
-                                   int k, bool transparentShadows, int volumeSteps, SampleStream& samples,
-                                   std::vector<Crossing>& out) {
+  static void traceTexelRay(const Scene& scene, const DeepShadowMap& map, int face, float x, float y, int k,
+                            bool transparentShadows, int volumeSteps, SampleStream& samples,
+                            std::vector<Crossing>& out) {
     Ray r;
-    Vec3f d;
+    Vec3f d;  // unit
     map.texelRay(face, x, y, r.origin, d);
-    d = normalize(d);
     r.direction = d;
     r.mask = kShadowRayMask;
     if (!isValidRay(r)) return;
-    MediumId medium = startMedium(scene, r);
+    const bool media = volumeSteps > 0;
+    MediumId medium = media ? startMedium(scene, r) : kVacuum;
     for (int n = 0; n < kMaxHitsPerRay; ++n) {
       const Vec3f start = r.origin;
       RayHit rh;
-      bool hit = intersectSurfaceOrBoundary(scene, r, rh);  // may move r past cut-outs
-      float length = hit ? lancer::length(r.origin + r.direction * rh.t - start) : kUnboundedMediumDepth;
-      if (const Medium* m = scene.medium(medium))
+      // Both may move r past cut-outs.
+      bool hit = media ? intersectSurfaceOrBoundary(scene, r, rh) : intersectSurface(scene, r, rh);
+      if (const Medium* m = scene.medium(medium)) {
+        float length = hit ? lancer::length(r.origin + r.direction * rh.t - start) : kUnboundedMediumDepth;
         if (!addMediumCrossings(map, *m, start, d, length, !hit, volumeSteps, k, samples, out)) return;
+      }
       if (!hit) return;
       const SceneObject& object = scene.objectOf(rh);
       SurfaceHit surface = object.shape->surfaceHit(r, rh);
       if (!object.material->nullSurface) {
         const Transparency& transparency = object.material->transparency;
         float tau = 0;
+        // The traced shadow ray goes the other way (-d); the transparency reads |cos| only.
         if (transparentShadows && transparency.enabled())
           tau = std::clamp(transparency.at(dot(surface.ns, -d), pointQuery(object, surface)), 0.0f, 1.0f);
         out.push_back({map.depthOf(surface.p), k, tau});
         if (tau <= 0) return;
       }
-      medium = object.crossedMedium(dot(surface.ng, d) < 0, medium);
+      if (media) medium = object.crossedMedium(dot(surface.ng, d) < 0, medium);
+      // On from just past the surface, as the shadow ray does.
       r.origin = offsetRayOrigin(surface.p, surface.pError, surface.ng, d);
       r.tMin = 0;
       r.tMax = std::numeric_limits<float>::infinity();

@@ -66,10 +66,12 @@ openvdb::Vec3d toVdb(const Vec3d& v) {
 
 class GridMedium final : public Medium {
  public:
-  GridMedium(VolumeGrids grids, GridMediumOptions options)
+  // box: MajorantGrid::positiveBox of the density grid (computed once by the caller, who
+  // reserves the majorant grid's memory from it).
+  GridMedium(VolumeGrids grids, GridMediumOptions options, const openvdb::CoordBBox& box)
       : options_(std::move(options)),
         density_(grids.density, options_.toWorld),
-        majorants_(*grids.density, options_.majorantCell, options_.residualRatio && !options_.rayMarch),
+        majorants_(*grids.density, box, options_.majorantCell, options_.residualRatio && !options_.rayMarch),
         source_(grids.source) {
     if (grids.temperature) temperature_ = PlacedGrid(grids.temperature, options_.toWorld);
     if (grids.emission) emission_ = PlacedGrid(grids.emission, options_.toWorld);
@@ -101,7 +103,7 @@ class GridMedium final : public Medium {
     // Clipping first: an empty grid, or a ray that misses the box, costs no lookup, and
     // a semi-infinite ray walks only the cells it crosses.
     if (!majorants_.clip(o, d, std::isfinite(tMax) ? double(tMax) : 1e30, t0, t1)) return;
-    if (options_.rayMarch) return march(o, d, t0, t1, visitor);
+    if (options_.rayMarch) return march(origin, direction, o, d, t0, t1, visitor);
     MajorantSegment s;
     if (options_.globalMajorant) {
       s.t0 = float(t0);
@@ -121,53 +123,31 @@ class GridMedium final : public Medium {
 
   MediumProperties at(const Vec3f& p) const override {
     ++tlsDensityLookups;
-    float d = positive(density_.sampleWorld(p));
-    MediumProperties mp;
-    mp.sigmaA = options_.sigmaA * (options_.scale * d);
-    mp.sigmaS = options_.sigmaS * (options_.scale * d);
-    if (emits_ && d > 0) mp.emission = emissionAt(p);
-    return mp;
+    return coefficients(positive(density_.sampleWorld(p)), p);
   }
   const PhaseFunction& phase() const override { return *options_.phase; }
   bool scatters() const override { return !isBlack(options_.sigmaS) && options_.scale > 0; }
   bool emits() const override { return emits_; }
 
   std::string describe() const override {
-    openvdb::Coord n = majorants_.dims();
     char buf[512];
     std::snprintf(
         buf, sizeof buf,
-        "grid from %s: %llu active voxels of %g, density x %g, sigma_a %g %g %g, sigma_s %g %g %g per unit, "
-        "%s, %s%s",
+        "grid from %s: %llu active voxels of %g, density x %g, sigma_a %g %g %g, sigma_s %g %g %g per "
+        "unit, %s, %s%s",
         source_.c_str(), (unsigned long long)density_.grid().activeVoxelCount(), voxelSize_, options_.scale,
         options_.sigmaA.x, options_.sigmaA.y, options_.sigmaA.z, options_.sigmaS.x, options_.sigmaS.y,
-        options_.sigmaS.z, options_.phase->describe().c_str(),
-        options_.rayMarch ? ("ray marched, step " + fmt(options_.stepVoxels) + " voxels").c_str()
-        : options_.globalMajorant
-            ? "one global majorant"
-            : ("majorant grid " + std::to_string(n.x()) + "x" + std::to_string(n.y()) + "x" +
-               std::to_string(n.z()) + " of " + std::to_string(majorants_.cellVoxels()) + " voxels")
-                  .c_str(),
-        emits_ ? ", emits" : "");
+        options_.sigmaS.z, options_.phase->describe().c_str(), tracking().c_str(), emits_ ? ", emits" : "");
     return buf;
   }
 
   const MajorantGrid& majorantGrid() const { return majorants_; }
 
   void declareEffects(EffectsBuilder& b, const std::string& where) const override {
-    std::string how;
-    if (options_.rayMarch) {
-      how = "fixed-step ray marching, " + fmt(options_.stepVoxels) +
-            " voxels a step (biased: the midpoint rule)";
-    } else {
-      openvdb::Coord n = majorants_.dims();
-      how = options_.globalMajorant
-                ? "delta tracking against one global majorant"
-                : "delta tracking against a " + std::to_string(n.x()) + "x" + std::to_string(n.y()) + "x" +
-                      std::to_string(n.z()) + " majorant grid (DDA)";
+    std::string how = tracking();
+    if (!options_.rayMarch)
       how += options_.residualRatio ? ", residual ratio tracking on shadow rays"
                                     : ", ratio tracking on shadow rays";
-    }
     b.request("media", "{}: " + how + (emits_ ? ", emission" : ""), "'" + name + "' " + where);
   }
 
@@ -176,6 +156,27 @@ class GridMedium final : public Medium {
     char b[32];
     std::snprintf(b, sizeof b, "%g", v);
     return b;
+  }
+
+  // How the medium is integrated, for describe() and the report's effect.
+  std::string tracking() const {
+    if (options_.rayMarch)
+      return "fixed-step ray marching, " + fmt(options_.stepVoxels) +
+             " voxels a step (biased: the midpoint rule)";
+    if (options_.globalMajorant) return "delta tracking against one global majorant";
+    openvdb::Coord n = majorants_.dims();
+    return "delta tracking against a " + std::to_string(n.x()) + "x" + std::to_string(n.y()) + "x" +
+           std::to_string(n.z()) + " majorant grid of " + std::to_string(majorants_.cellVoxels()) +
+           "-voxel cells (DDA)";
+  }
+
+  // The coefficients at world point p, whose density (clamped) is `density`.
+  MediumProperties coefficients(float density, const Vec3f& p) const {
+    MediumProperties mp;
+    mp.sigmaA = options_.sigmaA * (options_.scale * density);
+    mp.sigmaS = options_.sigmaS * (options_.scale * density);
+    if (emits_ && density > 0) mp.emission = emissionAt(p);
+    return mp;
   }
 
   Color emissionAt(const Vec3f& p) const {
@@ -189,9 +190,10 @@ class GridMedium final : public Medium {
   }
 
   // The biased baseline: steps of stepVoxels (in index units, so t advances by
-  // step / |d|), each a uniform segment with the coefficients at its midpoint.
-  void march(const openvdb::Vec3d& o, const openvdb::Vec3d& d, double t0, double t1,
-             MajorantVisitor& visitor) const {
+  // step / |d|), each a uniform segment with the coefficients at its midpoint. The ray is
+  // given in the world (origin, direction) and in index space (o, d), with the same t.
+  void march(const Vec3f& origin, const Vec3f& direction, const openvdb::Vec3d& o, const openvdb::Vec3d& d,
+             double t0, double t1, MajorantVisitor& visitor) const {
     const double dt = options_.stepVoxels / d.length();
     MediumProperties props;
     MajorantSegment s;
@@ -201,13 +203,7 @@ class GridMedium final : public Medium {
       ++tlsDensityLookups;
       float density = positive(density_.sampleIndex(o + d * mid));
       if (!(density > 0)) continue;
-      props.sigmaA = options_.sigmaA * (options_.scale * density);
-      props.sigmaS = options_.sigmaS * (options_.scale * density);
-      if (emits_) {
-        Vec3d world =
-            density_.indexToWorld().point(Vec3d((o + d * mid).x(), (o + d * mid).y(), (o + d * mid).z()));
-        props.emission = emissionAt(Vec3f(world));
-      }
+      props = coefficients(density, origin + direction * float(mid));
       s.t0 = float(t);
       s.t1 = float(end);
       s.sigmaMajorant = s.sigmaControl = props.sigmaA + props.sigmaS;
@@ -266,21 +262,23 @@ GridMediumOptions readGridMediumOptions(const Params& params) {
 std::unique_ptr<Medium> makeGridMedium(VolumeGrids grids, GridMediumOptions options, const Params& params,
                                        BuildContext& context) {
   if (!grids.density) params.fail("", "has no density grid");
+  // The transforms the sampling relies on; the values were checked by whoever made the
+  // grids (readVdbGrids for a file, the rasterizer from finite particles).
   for (const openvdb::FloatGrid::ConstPtr* g : {&grids.density, &grids.temperature, &grids.emission}) {
     if (!*g) continue;
-    std::string problem = checkRenderableGrid(**g);
+    std::string problem = checkGridTransform(**g);
     if (!problem.empty()) params.fail("", "grid '" + (*g)->getName() + "': " + problem);
   }
   if (grids.density->background() != 0)
     params.fail("", "density grid '" + grids.density->getName() + "' has background " +
                         std::to_string(grids.density->background()) +
                         "; lancer's media are empty outside their grids (background 0)");
-  context.reserveMemory(params, "", MajorantGrid::bytesFor(*grids.density, options.majorantCell),
-                        "majorant grid");
+  const openvdb::CoordBBox box = MajorantGrid::positiveBox(*grids.density);
+  context.reserveMemory(params, "", MajorantGrid::bytesFor(box, options.majorantCell), "majorant grid");
   auto start = std::chrono::steady_clock::now();
   if ((grids.emission || grids.temperature) && isBlack(options.sigmaA))
     context.note(params.path() + ": emits nothing: sigma_a is 0 (a medium emits sigma_a Le per unit length)");
-  auto medium = std::make_unique<GridMedium>(std::move(grids), std::move(options));
+  auto medium = std::make_unique<GridMedium>(std::move(grids), std::move(options), box);
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const MajorantGrid& majorants = medium->majorantGrid();
   openvdb::Coord n = majorants.dims();

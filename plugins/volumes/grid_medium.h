@@ -87,8 +87,10 @@ struct GridMediumOptions {
 // Reads the keys above (marking them read); errors name their JSON path.
 GridMediumOptions readGridMediumOptions(const Params& params);
 
-// Checks the grids (uniform voxels, finite values), reserves the majorant grid's memory in
-// the scene's budget, and builds the medium. Errors go to params (the key "" or the grid's key).
+// Checks the grids' transforms (linear, cubic voxels) and the density's background (0),
+// reserves the majorant grid's memory in the scene's budget, and builds the medium. The
+// values must be finite: readVdbGrids checks a file's, the particle rasterizer makes them
+// from finite particles. Errors go to params (the key "" or the grid's key).
 std::unique_ptr<Medium> makeGridMedium(VolumeGrids grids, GridMediumOptions options, const Params& params,
                                        BuildContext& context);
 

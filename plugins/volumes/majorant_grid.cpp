@@ -9,17 +9,6 @@ namespace lancer {
 
 namespace {
 
-// The box of every voxel and tile holding a positive value, active or not: OpenVDB's
-// samplers read inactive values too. Outside it, dilated by one voxel, the density is 0:
-// the trilinear interpolant at a continuous index x reads voxels floor(x) and floor(x) + 1
-// only. (The medium checks that the background is 0.)
-openvdb::CoordBBox positiveBox(const openvdb::FloatGrid& grid) {
-  openvdb::CoordBBox box;  // empty
-  for (auto it = grid.cbeginValueAll(); it; ++it)
-    if (*it > 0) box.expand(it.getBoundingBox());
-  return box;
-}
-
 openvdb::Coord cellCounts(const openvdb::CoordBBox& box, int cell) {
   // Continuous extent [lo - 1, hi + 1]: hi - lo + 2 voxels per axis.
   openvdb::Coord extent = box.max() - box.min() + openvdb::Coord(2);
@@ -29,16 +18,25 @@ openvdb::Coord cellCounts(const openvdb::CoordBBox& box, int cell) {
 
 }  // namespace
 
-uint64_t MajorantGrid::bytesFor(const openvdb::FloatGrid& grid, int cellVoxels) {
-  openvdb::CoordBBox box = positiveBox(grid);
+// Outside the box, dilated by one voxel, the density is 0: the trilinear interpolant at a
+// continuous index x reads voxels floor(x) and floor(x) + 1 only. (The medium checks that
+// the background is 0.)
+openvdb::CoordBBox MajorantGrid::positiveBox(const openvdb::FloatGrid& grid) {
+  openvdb::CoordBBox box;  // empty
+  for (auto it = grid.cbeginValueAll(); it; ++it)
+    if (*it > 0) box.expand(it.getBoundingBox());
+  return box;
+}
+
+uint64_t MajorantGrid::bytesFor(const openvdb::CoordBBox& box, int cellVoxels) {
   if (box.empty()) return 0;
   openvdb::Coord n = cellCounts(box, cellVoxels);
   return uint64_t(n.x()) * n.y() * n.z() * sizeof(Cell);
 }
 
-MajorantGrid::MajorantGrid(const openvdb::FloatGrid& grid, int cellVoxels, bool withMinimum)
+MajorantGrid::MajorantGrid(const openvdb::FloatGrid& grid, const openvdb::CoordBBox& box, int cellVoxels,
+                           bool withMinimum)
     : cell_(cellVoxels) {
-  openvdb::CoordBBox box = positiveBox(grid);
   if (box.empty()) return;
   dims_ = cellCounts(box, cell_);
   const openvdb::Coord lo = box.min() - openvdb::Coord(1);

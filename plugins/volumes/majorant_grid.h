@@ -18,11 +18,19 @@ namespace lancer {
 
 class MajorantGrid {
  public:
-  // The majorants of `grid` (values clamped at 0) with cells of `cellVoxels` voxels;
-  // withMinimum: also the cells' minima (residual ratio tracking's controls; 0 otherwise).
-  MajorantGrid(const openvdb::FloatGrid& grid, int cellVoxels, bool withMinimum);
-  // Bytes a grid of these parameters would take, for the memory budget before building.
-  static uint64_t bytesFor(const openvdb::FloatGrid& grid, int cellVoxels);
+  // The box of every voxel and tile of `grid` holding a positive value, active or not
+  // (OpenVDB's samplers read inactive values too); one pass over the grid's values.
+  static openvdb::CoordBBox positiveBox(const openvdb::FloatGrid& grid);
+  // Bytes the grid of a box and cell size takes, for the memory budget before building.
+  static uint64_t bytesFor(const openvdb::CoordBBox& box, int cellVoxels);
+
+  // The majorants of `grid` (values clamped at 0) over `box` (its positiveBox) with cells
+  // of `cellVoxels` voxels; withMinimum: also the cells' minima (residual ratio tracking's
+  // controls; 0 otherwise).
+  MajorantGrid(const openvdb::FloatGrid& grid, const openvdb::CoordBBox& box, int cellVoxels,
+               bool withMinimum);
+  MajorantGrid(const openvdb::FloatGrid& grid, int cellVoxels, bool withMinimum)
+      : MajorantGrid(grid, positiveBox(grid), cellVoxels, withMinimum) {}
 
   bool empty() const { return cells_.empty(); }
   // The box (index space, continuous coordinates) outside which the density is 0: the

@@ -7,7 +7,8 @@
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tools/PointIndexGrid.h>
 
-#include <mutex>
+#include "core/sampling/warps.h"       // luminance
+#include "plugins/volumes/vdb_file.h"  // initializeOpenVdb
 
 namespace lancer::particles {
 
@@ -18,11 +19,6 @@ using openvdb::CoordBBox;
 using openvdb::FloatTree;
 using openvdb::Index;
 using openvdb::points::PointDataTree;
-
-void initialiseOpenVdb() {
-  static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
-}
 
 // Mass and mass x luminance, spread by the hat weights around each point, not normalised
 // (the sums are the point of it); finalize() turns them into density and emission.
@@ -101,7 +97,7 @@ struct PointSet {
 
 // The particles with mass as a PointDataGrid with float attributes "mass" and "Y".
 PointSet makePoints(const Frame& frame, float voxelSize) {
-  initialiseOpenVdb();
+  initializeOpenVdb();
   std::vector<openvdb::Vec3f> positions;
   std::vector<float> masses, lums;
   for (const Particle& p : frame.particles) {
@@ -137,10 +133,6 @@ PointSet makePoints(const Frame& frame, float voxelSize) {
 double particleMass(const Particle& p) {
   double r = p.size;
   return double(p.opacity()) * (4.0 / 3.0) * kPi * r * r * r;
-}
-
-float luminance(const Color& c) {
-  return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
 }
 
 VolumeGrids rasterize(const Frame& frame, float voxelSize, const std::string& source) {

@@ -32,7 +32,6 @@
 namespace lancer::particles {
 
 double particleMass(const Particle& p);
-float luminance(const Color& c);
 
 // The grids of `frame` with voxels of edge `voxelSize`; `source` names them ("particles
 // 'fire' (frame 12)"). Particles without mass are left out; an empty frame gives grids with

@@ -1,7 +1,6 @@
 #include "plugins/volumes/particle_points.h"
 
 #include <cmath>
-#include <vector>
 
 #include "core/camera/camera.h"
 #include "core/passes/pass.h"
@@ -18,9 +17,11 @@ constexpr float kAnalyticRadius = 16.0f;
 // Pixels between the points of a streak: below the smallest footprint's width (1.5 px).
 constexpr float kStreakSpacing = 1.0f;
 
-// Spreads `flux` (radiance x pixel area) over the pixels near film position c, at depth z.
-void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& image,
-                std::vector<float>& weights) {
+// Spreads `flux` (radiance x pixel area) over the pixels near film position c, at depth z:
+// each pixel gets the share of its weight (the disc's coverage of it, a one-pixel ramp at
+// the edge) in the weights' sum. The sum runs over every pixel the disc touches, on the
+// image or not, or is the disc's area for large discs.
+void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& image) {
   float r = std::max(radius, kMinRadius);
   float reach = r + 0.5f;
   int px0 = int(std::floor(c.x - reach)), px1 = int(std::floor(c.x + reach));
@@ -32,26 +33,15 @@ void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& i
   double sum = 0;
   if (r >= kAnalyticRadius) {
     sum = kPi * double(r) * r;
-    px0 = std::max(px0, image.x0()), px1 = std::min(px1, image.x1() - 1);
-    py0 = std::max(py0, image.y0()), py1 = std::min(py1, image.y1() - 1);
-    if (px0 > px1 || py0 > py1) return;
-    Color perWeight = flux * float(1 / sum);
+  } else {
     for (int y = py0; y <= py1; ++y)
-      for (int x = px0; x <= px1; ++x)
-        if (float w = weight(x, y); w > 0) image.add(x, y, perWeight * (w * image.visibility(x, y, z)));
-    return;
+      for (int x = px0; x <= px1; ++x) sum += weight(x, y);
   }
-  // Small footprints: the weights once, summed over every pixel (on the image or not).
-  const int nx = px1 - px0 + 1;
-  weights.resize(size_t(nx) * size_t(py1 - py0 + 1));
-  for (int y = py0; y <= py1; ++y)
-    for (int x = px0; x <= px1; ++x) sum += weights[size_t(y - py0) * nx + (x - px0)] = weight(x, y);
   if (!(sum > 0)) return;
   Color perWeight = flux * float(1 / sum);
   for (int y = std::max(py0, image.y0()); y <= std::min(py1, image.y1() - 1); ++y)
     for (int x = std::max(px0, image.x0()); x <= std::min(px1, image.x1() - 1); ++x)
-      if (float w = weights[size_t(y - py0) * nx + (x - px0)]; w > 0)
-        image.add(x, y, perWeight * (w * image.visibility(x, y, z)));
+      if (float w = weight(x, y); w > 0) image.add(x, y, perWeight * (w * image.visibility(x, y, z)));
 }
 
 }  // namespace
@@ -59,13 +49,13 @@ void splatPoint(Vec2f c, float radius, float z, const Color& flux, ImageLayer& i
 SplatStats splatParticles(const Frame& frame, const Camera& camera, float brightness, ImageLayer& image,
                           const PassContext* ctx) {
   SplatStats stats;
-  std::vector<float> weights;
   const float open = camera.shutterOpen(), close = camera.shutterClose();
   const bool streaks = close > open;
   const float margin = 4;  // pixels: a point just off the image still reaches into it
-  auto offImage = [&](Vec2f f, float r) {
-    return f.x + r + margin < float(image.x0()) || f.y + r + margin < float(image.y0()) ||
-           f.x - r - margin > float(image.x1()) || f.y - r - margin > float(image.y1());
+  // Whether the film box [lo, hi] grown by `reach` pixels misses the image.
+  auto offImage = [&](Vec2f lo, Vec2f hi, float reach) {
+    return hi.x + reach < float(image.x0()) || hi.y + reach < float(image.y0()) ||
+           lo.x - reach > float(image.x1()) || lo.y - reach > float(image.y1());
   };
   for (size_t i = 0; i < frame.particles.size(); ++i) {
     if (ctx && i % 8192 == 0 && ctx->cancelled()) break;
@@ -80,11 +70,11 @@ SplatStats splatParticles(const Frame& frame, const Camera& camera, float bright
         continue;
       }
       float r = p.size * perUnit;
-      if (offImage(f, r)) {
+      if (offImage(f, f, r + margin)) {
         ++stats.outside;
         continue;
       }
-      splatPoint(f, r, camera.depth(p.position), radiance * float(kPi * r * r), image, weights);
+      splatPoint(f, r, camera.depth(p.position), radiance * float(kPi * r * r), image);
       ++stats.drawn;
       continue;
     }
@@ -98,10 +88,8 @@ SplatStats splatParticles(const Frame& frame, const Camera& camera, float bright
     }
     float length = std::hypot(fb.x - fa.x, fb.y - fa.y);
     float reach = p.size * std::max(ua, ub) + margin;
-    if (std::max(fa.x, fb.x) + reach < float(image.x0()) ||
-        std::max(fa.y, fb.y) + reach < float(image.y0()) ||
-        std::min(fa.x, fb.x) - reach > float(image.x1()) ||
-        std::min(fa.y, fb.y) - reach > float(image.y1())) {
+    if (offImage({std::min(fa.x, fb.x), std::min(fa.y, fb.y)}, {std::max(fa.x, fb.x), std::max(fa.y, fb.y)},
+                 reach)) {
       ++stats.outside;
       continue;
     }
@@ -117,7 +105,7 @@ SplatStats splatParticles(const Frame& frame, const Camera& camera, float bright
       Vec2f f;
       float perUnit;
       if (!camera.project(q, f, perUnit)) continue;
-      splatPoint(f, p.size * perUnit, camera.depth(q), share, image, weights);
+      splatPoint(f, p.size * perUnit, camera.depth(q), share, image);
     }
     ++stats.drawn;
   }

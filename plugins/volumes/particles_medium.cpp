@@ -96,11 +96,10 @@ std::shared_ptr<const Frame> simulateFrame(const Spec& spec, const Params& param
   }
 }
 
-// The points rendering: an empty medium that hands its particles to an image pass.
+// The points rendering: an empty medium (its particles are drawn by an image pass).
 class ParticlePointsMedium final : public Medium {
  public:
-  ParticlePointsMedium(std::shared_ptr<const Frame> frame, std::string description)
-      : frame_(std::move(frame)), description_(std::move(description)) {}
+  explicit ParticlePointsMedium(std::string description) : description_(std::move(description)) {}
   void majorants(const Vec3f&, const Vec3f&, float, MajorantVisitor&) const override {}
   MediumProperties at(const Vec3f&) const override { return {}; }
   const PhaseFunction& phase() const override { return phase_; }
@@ -110,7 +109,6 @@ class ParticlePointsMedium final : public Medium {
   void declareEffects(EffectsBuilder&, const std::string&) const override {}
 
  private:
-  std::shared_ptr<const Frame> frame_;
   std::string description_;
   HenyeyGreenstein phase_{0.0f};
 };
@@ -129,7 +127,7 @@ std::unique_ptr<Medium> makeParticles(const Params& params, BuildContext& contex
     pass->name = params.path();
     pass->type = "particles";
     context.addImagePass(pass);
-    return std::make_unique<ParticlePointsMedium>(frame, describe);
+    return std::make_unique<ParticlePointsMedium>(describe);
   }
   float voxelSize = float(params.positive("voxel_size", std::max(1e-6, double(spec.size.mean))));
   GridMediumOptions options = readGridMediumOptions(params);

@@ -67,7 +67,7 @@ void initializeOpenVdb() {
   std::call_once(once, [] { openvdb::initialize(); });
 }
 
-std::string checkRenderableGrid(const openvdb::FloatGrid& grid) {
+std::string checkGridTransform(const openvdb::FloatGrid& grid) {
   const openvdb::math::Transform& transform = grid.transform();
   if (!transform.isLinear()) return "its transform is not linear (" + transform.mapType() + ")";
   openvdb::Vec3d size = transform.voxelSize();
@@ -78,6 +78,12 @@ std::string checkRenderableGrid(const openvdb::FloatGrid& grid) {
     return buf;
   }
   if (!(size.x() > 0) || !std::isfinite(size.x())) return "its voxel size is not a positive finite number";
+  return "";
+}
+
+std::string checkRenderableGrid(const openvdb::FloatGrid& grid) {
+  std::string problem = checkGridTransform(grid);
+  if (!problem.empty()) return problem;
   // Inactive values too: OpenVDB's samplers read them.
   for (auto it = grid.cbeginValueAll(); it; ++it)
     if (!std::isfinite(*it)) {

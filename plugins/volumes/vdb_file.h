@@ -35,6 +35,8 @@ std::vector<openvdb::FloatGrid::Ptr> readVdbGrids(const std::string& bytes, cons
 
 // Checks that a grid can be rendered: a linear transform with cubic voxels, finite values.
 // Returns "" or the problem ("voxels are not cubic (0.1 x 0.1 x 0.2)").
+// checkGridTransform is its first half (the transform only), without the pass over the values.
+std::string checkGridTransform(const openvdb::FloatGrid& grid);
 std::string checkRenderableGrid(const openvdb::FloatGrid& grid);
 
 }  // namespace lancer

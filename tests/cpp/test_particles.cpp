@@ -31,6 +31,7 @@
 #include "core/camera/camera.h"
 #include "core/film/film.h"
 #include "core/render/film_layer.h"
+#include "core/sampling/warps.h"
 #include "plugins/volumes/particle_grids.h"
 #include "plugins/volumes/particle_points.h"
 #include "plugins/volumes/particle_system.h"
@@ -161,7 +162,7 @@ TEST_CASE("Particles.LifetimeAndDeath") {
   int64_t expected = 0, control = 0;
   for (int g = f - 4; g <= f; ++g) expected += birthCount(spec, g, 0);
   control = expected + birthCount(spec, f - 5, 0);
-  Frame frame = simulate(spec, f, 0);
+  particles::Frame frame = simulate(spec, f, 0);
   CHECK(int64_t(frame.particles.size()) == expected);
   CHECK(int64_t(frame.particles.size()) != control);
   for (const Particle& q : frame.particles) CHECK(q.lifetime > 0);
@@ -222,11 +223,11 @@ TEST_CASE("Particles.GenerationShapes") {
 TEST_CASE("Particles.Determinism") {
   Spec spec = basicSpec();
   const int f = 17;
-  Frame alone = simulate(spec, f, 0);
+  particles::Frame alone = simulate(spec, f, 0);
   REQUIRE(alone.particles.size() > 100);
   for (int g = 0; g < f; ++g) simulate(spec, g, 0);  // a sequence before it changes nothing
-  Frame again = simulate(spec, f, 0);
-  Frame oneThread;
+  particles::Frame again = simulate(spec, f, 0);
+  particles::Frame oneThread;
   tbb::task_arena(1).execute([&] { oneThread = simulate(spec, f, 0); });
   REQUIRE(again.particles.size() == alone.particles.size());
   REQUIRE(oneThread.particles.size() == alone.particles.size());
@@ -260,7 +261,7 @@ TEST_CASE("Particles.Determinism") {
 
   Spec other = spec;
   other.seed = 12;
-  Frame control = simulate(other, f, 0);
+  particles::Frame control = simulate(other, f, 0);
   bool differs = control.particles.size() != alone.particles.size();
   for (size_t i = 0; !differs && i < alone.particles.size(); ++i)
     differs = !sameParticle(control.particles[i], alone.particles[i]);
@@ -271,7 +272,7 @@ TEST_CASE("Particles.RasterizationConservesMass") {
   Spec spec = basicSpec();
   spec.births.mean = 3000;
   spec.births.variation = 500;
-  Frame frame = simulate(spec, 20, 0);
+  particles::Frame frame = simulate(spec, 20, 0);
   REQUIRE(frame.particles.size() > 10000);
   double mass = 0;
   for (const Particle& p : frame.particles) mass += particleMass(p);
@@ -293,7 +294,7 @@ TEST_CASE("Particles.RasterizationConservesMass") {
     averageMass *= double(voxel) * voxel * voxel;
     CHECK(std::abs(averageMass - mass) > 0.1 * mass);
   }
-  Frame empty;
+  particles::Frame empty;
   CHECK(particles::gridMass(*particles::rasterize(empty, 0.1f, "empty").density) == 0);
 }
 
@@ -307,7 +308,7 @@ TEST_CASE("Particles.PointsAddTheirFluxWithDepthTest") {
       test::build<Camera>(TypeCategory::Camera, test::json(R"({"type": "perspective", "position": [0, 0, 5],
                                                       "look_at": [0, 0, 0], "fov": 40, "shutter": [-0.5, 0.5]})"));
   streaking->setResolution(w, h);
-  Frame frame;
+  particles::Frame frame;
   Particle p;
   p.position = Vec3f(0.1f, -0.05f, 0);
   p.velocity = Vec3f(0.3f, 0.1f, 0);
@@ -323,7 +324,7 @@ TEST_CASE("Particles.PointsAddTheirFluxWithDepthTest") {
   const Color flux = p.color * (0.75f * kPi * r * r);
 
   // An image of `wallDepth` everywhere (coverage 1), or none (0).
-  auto render = [&](const Camera& cam, float wallDepth, const Frame& fr) {
+  auto render = [&](const Camera& cam, float wallDepth, const particles::Frame& fr) {
     Film image(w, h, false);
     if (wallDepth > 0)
       for (int y = 0; y < h; ++y)
@@ -347,7 +348,7 @@ TEST_CASE("Particles.PointsAddTheirFluxWithDepthTest") {
   CHECK(near(render(*camera, 6, frame), flux));     // a wall behind the particle (depth 5)
   CHECK(isBlack(render(*camera, 4, frame)));        // a wall in front
   CHECK(near(render(*streaking, 0, frame), flux));  // a streak carries the same light
-  Frame bigger = frame;
+  particles::Frame bigger = frame;
   bigger.particles[0].size *= 1.1f;
   CHECK_FALSE(near(render(*camera, 0, bigger), flux));  // control
 
