@@ -9,6 +9,7 @@ target_link_libraries(lancer_tests PRIVATE lancer_volumes)  # test_volumes.cpp: 
 target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/hair/strand_files.cpp
                                     ${CMAKE_SOURCE_DIR}/plugins/hair/groom.cpp)
 target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/hair/deep_shadow_map.cpp)  # test_deep_shadows.cpp
+target_link_libraries(lancer_tests PRIVATE lancer_radiosity)  # test_radiosity*.cpp: meshing, form factors, solvers
 target_compile_definitions(lancer_tests PRIVATE LANCER_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                 LANCER_BINARY_DIR="${CMAKE_BINARY_DIR}")
 include(Catch)

@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace lancer {
@@ -56,6 +57,9 @@ class PassResult {
  public:
   virtual ~PassResult() = default;
   virtual void write(std::ostream&) const {}
+  // Figures for the render report's entry of the pass (a bake's element count and
+  // residual), the same whether computed or read back from the cache; null for none.
+  virtual nlohmann::ordered_json summary() const { return nullptr; }
 };
 
 class Pass {

@@ -37,7 +37,8 @@ class Medium;
 // 7: MajorantSegment::uniform (segments of constant coefficients: ray marching),
 // ShadowMethod::holdsMedia, image passes (BuildContext::addImagePass), Camera::project and
 // the camera's shutter, BuildContext::camera.
-constexpr int kPluginAbiVersion = 7;
+// 8: WhittedIntegrator in core/integrators/whitted.h, with its surfaceLight() hook.
+constexpr int kPluginAbiVersion = 8;
 
 // A category of types, by name: "shape", "material", ... The core's categories are
 // named below; a plugin may open a category of its own (TypeCategory{"groom"}) and

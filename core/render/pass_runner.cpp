@@ -30,6 +30,7 @@ std::vector<PassRecord> runPasses(const Scene& scene, RenderControl& control, in
         throw Error(scene.name + ": pass '" + pass.name + "' (" + pass.type + ") produced no result");
       if (record.cacheable) writeCachedResult(pass, record.key, *result);
     }
+    record.summary = result->summary();
     scene.passResults.put(pass.name, std::move(result));
     record.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     records.push_back(record);

@@ -33,6 +33,7 @@ struct PassRecord {
   bool cacheable = false, reused = false;
   std::string key;  // the cache key (empty when not cacheable)
   bool afterImage = false;  // an image pass (core/passes/image_pass.h), run after the tiles
+  nlohmann::ordered_json summary;  // the result's own figures (PassResult::summary), or null
 };
 
 struct RenderResult {

@@ -78,6 +78,7 @@ nlohmann::ordered_json renderReport(const Scene& scene, const RenderResult& resu
                       {"reused", p.reused},
                       {"key", p.key},
                       {"stage", p.afterImage ? "after_image" : "before_image"}});
+    if (!p.summary.is_null()) passes.back()["result"] = p.summary;
   }
   const RayCounters& c = result.rays;
   uint64_t total = c.camera + c.shadow + c.reflection + c.refraction + c.transparency + c.medium;

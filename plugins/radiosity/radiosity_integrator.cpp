@@ -1,0 +1,122 @@
+// The integrator "radiosity": shows the bake of a "radiosity" pass, with Whitted's ray tree
+// on top (seed 3.5.1: the bake is view-independent; the view-dependent part is traced).
+//
+//   "integrator": {"type": "radiosity", "max_depth": 8},
+//   "passes": [{"type": "radiosity"}]
+//
+// At a baked surface the light sent towards the eye is the baked radiance B / pi (the
+// exitance of a Lambertian surface, B - E of it reflected: emitters show their emission
+// as under whitted), plus the lights' specular highlights: the part of the material's BRDF
+// above its Lambertian kd / pi, lit with shadow rays. The diffuse direct light is not
+// added again: it is in the bake. Mirror and refraction rays (kr, kt, dielectrics) and
+// transparency follow Whitted exactly (core/integrators/whitted.h). Surfaces the bake does
+// not hold (spheres, quadrics, glass, instances, and the back of one-sided patches) are
+// shaded as whitted shades them.
+#include <map>
+
+#include "core/error.h"
+#include "core/integrators/whitted.h"
+#include "core/plugin/build_context.h"
+#include "core/plugin/registry.h"
+#include "plugins/radiosity/bake.h"
+
+namespace lancer::radiosity {
+namespace {
+
+// Whether a material's BRDF is its Lambertian kd / pi alone (diffuse): then it has no
+// highlight to add. Probed at a few direction pairs in a frame with n = z.
+bool lambertianOnly(const Material& m) {
+  ShadingContext sc;
+  sc.n = sc.ng = sc.texture.n = Vec3f(0, 0, 1);
+  const Vec3f dirs[] = {normalize(Vec3f(0, 0, 1)), normalize(Vec3f(0.5f, 0.1f, 1)),
+                        normalize(Vec3f(-0.7f, 0.3f, 0.4f)), normalize(Vec3f(0.2f, -0.9f, 0.15f))};
+  for (const Vec3f& wo : dirs) {
+    sc.wo = wo;
+    Color kd = m.diffuse(sc) * kInvPi;
+    for (const Vec3f& wi : dirs) {
+      Color f = m.brdf(sc, wi);
+      if (maxComponent(abs(f - kd)) > 1e-6f * (1 + maxComponent(kd))) return false;
+    }
+  }
+  return true;
+}
+
+class RadiosityIntegrator final : public WhittedIntegrator {
+ public:
+  explicit RadiosityIntegrator(const Params& p) : WhittedIntegrator(p) {}
+
+  void declareEffects(EffectsBuilder& b, const Scene& scene) const override {
+    bool listed = false;
+    for (const auto& pass : scene.passes) listed = listed || pass->type == "radiosity";
+    if (!listed)
+      throw Error(scene.name +
+                  ": integrator.type: the 'radiosity' integrator shows a radiosity bake: add "
+                  "{\"type\": \"radiosity\"} to \"passes\"");
+    WhittedIntegrator::declareEffects(b, scene);
+    b.handle("radiosity");
+  }
+
+  void prepare(const Scene& scene) override {
+    WhittedIntegrator::prepare(scene);
+    bake_ = nullptr;
+    for (const auto& pass : scene.passes)
+      if (pass->type == "radiosity" && !bake_) bake_ = scene.passResults.find<RadiosityBake>(pass->name);
+    if (!bake_) throw Error(scene.name + ": the radiosity pass produced no bake");
+    highlights_.clear();
+    for (const auto& m : scene.materials) highlights_[m.get()] = !lambertianOnly(*m);
+  }
+
+ protected:
+  Color surfaceLight(const Scene& scene, const ShadedHit& s, const Vec3f& eye, bool eyeAtInfinity,
+                     SampleStream& samples, RayCounters& counters) const override {
+    const size_t object = size_t(s.object - scene.objects.data());
+    Color reflected;
+    if (object >= scene.objects.size() || !bake_->lookup(uint32_t(object), s.hit.primId, s.hit.barycentric.x,
+                                                         s.hit.barycentric.y, s.sc.frontFace, reflected))
+      return WhittedIntegrator::surfaceLight(scene, s, eye, eyeAtInfinity, samples, counters);
+    Color c = reflected * kInvPi;
+    auto it = highlights_.find(s.object->material);
+    if (it != highlights_.end() && it->second) c += highlightsAt(scene, s, samples, counters);
+    return c;
+  }
+
+ private:
+  // The BRDF's part above kd / pi, lit by every light as whitted lights a hit.
+  Color highlightsAt(const Scene& scene, const ShadedHit& s, SampleStream& samples,
+                     RayCounters& counters) const {
+    const Material& m = *s.object->material;
+    const ShadingContext& sc = s.sc;
+    const Color kd = m.diffuse(sc) * kInvPi;
+    Color total(0.f);
+    for (size_t i = 0; i < scene.lights.size(); ++i) {
+      const Light& light = *scene.lights[i];
+      if (light.isAmbient()) continue;
+      const int n = light.sampleCount();
+      Color sum(0.f);
+      for (int k = 0; k < n; ++k) {
+        LightSample ls;
+        if (!light.sample(s.hit.p, samples, ls)) continue;
+        float cosTheta = dot(sc.n, ls.wi);
+        if (cosTheta <= 0 || dot(sc.ng, ls.wi) <= 0) continue;
+        Color f = max(m.brdf(sc, ls.wi) - kd, Color(0.f));
+        if (isBlack(f)) continue;
+        Color contribution = f * ls.value * cosTheta;
+        if (scene.shadowRays[i])
+          contribution *= lightTransmittance(scene, light, s.hit.p, s.hit.pError, sc.ng, ls, counters);
+        sum += contribution;
+      }
+      total += sum / float(n);
+    }
+    return total;
+  }
+
+  const RadiosityBake* bake_ = nullptr;
+  std::map<const Material*, bool> highlights_;
+};
+
+}  // namespace
+}  // namespace lancer::radiosity
+
+LANCER_REGISTER_TYPE(Integrator, "radiosity", [](const lancer::Params& p, lancer::BuildContext&) {
+  return std::unique_ptr<lancer::Integrator>(std::make_unique<lancer::radiosity::RadiosityIntegrator>(p));
+});
