@@ -12,6 +12,7 @@
 // transparency follow Whitted exactly (core/integrators/whitted.h). Surfaces the bake does
 // not hold (spheres, quadrics, glass, instances, and the back of one-sided patches) are
 // shaded as whitted shades them.
+#include <functional>
 #include <map>
 
 #include "core/error.h"
@@ -69,10 +70,14 @@ class RadiosityIntegrator final : public WhittedIntegrator {
  protected:
   Color surfaceLight(const Scene& scene, const ShadedHit& s, const Vec3f& eye, bool eyeAtInfinity,
                      SampleStream& samples, RayCounters& counters) const override {
-    const size_t object = size_t(s.object - scene.objects.data());
+    // Only top-level objects are baked; an instance's objects live in their own array.
+    const SceneObject* first = scene.objects.data();
+    const bool topLevel = !std::less<const SceneObject*>()(s.object, first) &&
+                          std::less<const SceneObject*>()(s.object, first + scene.objects.size());
+    const size_t object = topLevel ? size_t(s.object - first) : 0;
     Color reflected;
-    if (object >= scene.objects.size() || !bake_->lookup(uint32_t(object), s.hit.primId, s.hit.barycentric.x,
-                                                         s.hit.barycentric.y, s.sc.frontFace, reflected))
+    if (!topLevel || !bake_->lookup(uint32_t(object), s.hit.primId, s.hit.barycentric.x, s.hit.barycentric.y,
+                                    s.sc.frontFace, reflected))
       return WhittedIntegrator::surfaceLight(scene, s, eye, eyeAtInfinity, samples, counters);
     Color c = reflected * kInvPi;
     auto it = highlights_.find(s.object->material);

@@ -293,7 +293,8 @@ class Hierarchy {
   // the other, when that one cannot split) and recurses.
   void refine(uint32_t p0, uint32_t q0) {
     std::vector<std::pair<uint32_t, uint32_t>> stack{{p0, q0}};
-    while (!stack.empty()) {
+    for (uint64_t step = 0; !stack.empty(); ++step) {
+      if ((step & 4095) == 0 && cancelled(ctx_)) return;
       auto [p, q] = stack.back();
       stack.pop_back();
       if (!facing(mesh_, mesh_.elements[p], mesh_.elements[q])) continue;
