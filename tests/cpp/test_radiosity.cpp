@@ -5,6 +5,9 @@
 //     0.199825, and sharing an edge, 0.200044 (Howell's catalogue), by the ray-cast
 //     estimator within 1% (the disc term keeps the shared edge finite). Control: squares
 //     at distance 1.1 (0.1739) and perpendicular ones with a gap of 0.1 differ by more.
+//   - FormFactor.PointToCoaxialDisk: the closed-form point-to-polygon factor of a 1024-gon
+//     fan against a differential area to a coaxial disc, R^2 / (R^2 + H^2), within 1e-4;
+//     control: H * 1.1. A polygon straddling the point's plane counts its front part only.
 //   - FormFactor.CoaxialDisks: discs of radius r = h at distance h, (3 - sqrt 5) / 2,
 //     from 64-triangle fans, summed over the fans' pairs, within 1%.
 //   - FormFactor.Reciprocity: A_i F_ij = A_j F_ji for a small and a large square, within
@@ -92,6 +95,42 @@ TEST_CASE("FormFactor.PerpendicularSquares") {
   uint32_t c = addQuad(gap, {0, 0.1f, 0}, {1, 0.1f, 0}, {1, 1.1f, 0}, {0, 1.1f, 0});
   uint32_t d = addQuad(gap, {0, 0, 0.0f}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0});
   CHECK(std::abs(formFactor(gap, c, d, 16384, 2, NoOcclusion()) - 0.200044f) > 0.02f);
+}
+
+TEST_CASE("FormFactor.PointToCoaxialDisk") {
+  // The closed form of the point-to-polygon factor against a differential area to a coaxial
+  // disc of radius R at height H, R^2 / (R^2 + H^2), for a 1024-gon (its area is the disc's
+  // to 6e-6) facing the point; partly behind the point's plane, only the front half counts.
+  const int n = 1024;
+  auto disc = [&](float R, float H, float tilt) {
+    std::vector<Vec3f> v;
+    for (int k = 0; k < n; ++k) {
+      float a = 2 * kPi * k / n;
+      v.push_back({R * std::cos(a), R * std::sin(a) * std::cos(tilt), H + R * std::sin(a) * std::sin(tilt)});
+    }
+    return v;
+  };
+  // The polygon is clipped to at most 8 vertices a call: integrate the fan triangle by triangle.
+  auto factor = [&](const std::vector<Vec3f>& v, Vec3f centre) {
+    double sum = 0;
+    for (int k = 0; k < n; ++k) {
+      Vec3f tri[3] = {centre, v[(k + 1) % n], v[k]};
+      sum += pointToPolygon({0, 0, 0}, {0, 0, 1}, tri, 3);
+    }
+    return sum;
+  };
+  for (auto [R, H] : {std::pair{1.0f, 1.0f}, std::pair{1.0f, 2.0f}, std::pair{2.0f, 0.5f}}) {
+    CHECK(factor(disc(R, H, 0), {0, 0, H}) == Approx(R * R / (R * R + H * H)).epsilon(1e-4));
+    CHECK(std::abs(factor(disc(R, 1.1f * H, 0), {0, 0, 1.1f * H}) - R * R / (R * R + H * H)) >
+          0.01);  // control
+  }
+  // A vertical unit square standing on the point's plane, at distance 1: the half above the
+  // plane is all there is (Howell's differential area to a perpendicular rectangle).
+  Vec3f wall[4] = {{-0.5f, 1, -0.5f}, {0.5f, 1, -0.5f}, {0.5f, 1, 0.5f}, {-0.5f, 1, 0.5f}};
+  Vec3f upper[4] = {{-0.5f, 1, 0}, {0.5f, 1, 0}, {0.5f, 1, 0.5f}, {-0.5f, 1, 0.5f}};
+  CHECK(pointToPolygon({0, 0, 0}, {0, 0, 1}, wall, 4) ==
+        Approx(pointToPolygon({0, 0, 0}, {0, 0, 1}, upper, 4)));
+  CHECK(pointToPolygon({0, 0, 0}, {0, 0, 1}, wall, 4) > 0);
 }
 
 TEST_CASE("FormFactor.CoaxialDisks") {
