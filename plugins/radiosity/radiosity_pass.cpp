@@ -15,8 +15,8 @@
 //                     elements whose corners differ from their own radiosity by more than
 //                     gradient_threshold (0.05) of the mean radiosity, adaptive_passes (2) times
 //   tolerance         residual (gauss_seidel, hierarchical) or unshot fraction (progressive) (1e-3)
-//   max_iterations    sweeps, shots or gathers (1000)
-//   link_tolerance    hierarchical: a link is refined while F B_j > link_tolerance mean B (0.002)
+//   max_iterations    sweeps, shots or gathers (0: 1000 sweeps or gathers, 10 shots an element)
+//   link_tolerance    hierarchical: a link is refined while F B_j > link_tolerance mean B (0.001)
 //   min_element_size  hierarchical: no element edge below it (0: 1/64 of the largest patch edge)
 //   refinements       hierarchical: rounds of refine-and-solve after the first (3)
 //   direct_samples    points an element for the lights that are not surfaces (4)
@@ -67,8 +67,8 @@ class RadiosityPass final : public Pass {
     gradientThreshold_ = float(p.positive("gradient_threshold", 0.05));
     adaptivePasses_ = p.integer("adaptive_passes", 2, 1);
     options_.tolerance = float(p.positive("tolerance", 1e-3));
-    options_.maxIterations = p.integer("max_iterations", 1000, 1);
-    options_.linkTolerance = float(p.positive("link_tolerance", 0.002));
+    options_.maxIterations = p.integer("max_iterations", 0, 0);
+    options_.linkTolerance = float(p.positive("link_tolerance", 0.001));
     options_.minElementSize = float(p.nonNegative("min_element_size", 0));
     options_.refinements = p.integer("refinements", 3, 0);
     options_.directSamples = p.integer("direct_samples", 4, 1);
@@ -116,7 +116,7 @@ class RadiosityPass final : public Pass {
 
   bool cacheable() const override { return true; }
   std::string cacheKey(const Scene& scene) const override {
-    return ContentHash().add(contentKey(scene, *this)).add("radiosity bake 1").hex();
+    return ContentHash().add(contentKey(scene, *this)).add("radiosity bake 2").hex();
   }
   std::unique_ptr<PassResult> readResult(std::istream& in) const override {
     auto bake = RadiosityBake::read(in);
@@ -189,8 +189,8 @@ class RadiosityPass final : public Pass {
     if (bytes > kMaxMatrixBytes)
       throw Error(scene.name + ": pass '" + name + "' (radiosity): gauss_seidel needs the full " +
                   std::to_string(n) + " x " + std::to_string(n) + " form-factor matrix (" +
-                  std::to_string(bytes >> 20) + " MB, above the " + std::to_string(kMaxMatrixBytes >> 20) +
-                  " MB it may take); use \"solver\": \"hierarchical\", or larger elements (element_size)");
+                  std::to_string(bytes >> 20) + " MiB, above the " + std::to_string(kMaxMatrixBytes >> 20) +
+                  " MiB it may take); use \"solver\": \"hierarchical\", or larger elements (element_size)");
   }
 
   // Adaptive subdivision: splits the leaves whose corner values (the per-vertex radiosity)

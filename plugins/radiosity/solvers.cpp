@@ -119,7 +119,8 @@ SolveStats gaussSeidel(Mesh& mesh, const std::vector<uint32_t>& leaves, const st
   SolveStats stats;
   const size_t n = leaves.size();
   initialise(mesh, leaves);
-  for (stats.iterations = 0; stats.iterations < options.maxIterations; ++stats.iterations) {
+  const int sweeps = options.maxIterations > 0 ? options.maxIterations : 1000;
+  for (stats.iterations = 0; stats.iterations < sweeps; ++stats.iterations) {
     if (cancelled(ctx)) return stats;
     // One sweep: each B_i from the newest values of the others (the seed's Gauss-Seidel).
     for (size_t i = 0; i < n; ++i) {
@@ -158,7 +159,12 @@ SolveStats progressive(Mesh& mesh, const std::vector<uint32_t>& leaves, const Ro
   }
   remaining = total;
   std::vector<float> row(n);
-  for (stats.iterations = 0; stats.iterations < options.maxIterations; ++stats.iterations) {
+  // max_iterations counts shots; 0 (the default) allows 10 a element: reaching 1e-3 takes
+  // about 4.5 shots a element in the Cornell box, and a fixed 1,000 stopped at an unshot
+  // fraction of 0.15-0.37, which the ambient term then overestimates in an open scene.
+  const int maxShots =
+      options.maxIterations > 0 ? options.maxIterations : int(std::min<size_t>(10 * n + 100, 1u << 30));
+  for (stats.iterations = 0; stats.iterations < maxShots; ++stats.iterations) {
     if (cancelled(ctx)) return stats;
     if (total <= 0 || remaining / total < options.tolerance) {
       stats.converged = true;
@@ -329,8 +335,12 @@ class Hierarchy {
     tbb::parallel_for(size_t(0), pending_.size(), [&](size_t k) {
       F[k] = formFactor(mesh_, pending_[k].first, pending_[k].second, options_.rays, options_.seed, vis_);
     });
+    // Links whose samples all missed (F = 0) are kept: a coarse pair that is only partly
+    // visible may miss with few rays, and refineLinks() must see it again to split it
+    // (dropped, it lost its light for good: the Cornell box's tall block was 55% dark at 4
+    // rays a link). They carry nothing while they stay coarse.
     for (size_t k = 0; k < pending_.size(); ++k)
-      if (F[k] > 0) links_[pending_[k].first].push_back({pending_[k].second, F[k]});
+      links_[pending_[k].first].push_back({pending_[k].second, F[k]});
     pending_.clear();
   }
 
@@ -400,7 +410,8 @@ class Hierarchy {
       stats.formFactorSeconds += since(t0);
     }
     links_.resize(mesh_.elements.size());
-    for (int k = 0; k < options_.maxIterations; ++k) {
+    const int iterations = options_.maxIterations > 0 ? options_.maxIterations : 1000;
+    for (int k = 0; k < iterations; ++k) {
       if (cancelled(ctx_)) return;
       tbb::parallel_for(size_t(0), links_.size(), [&](size_t p) {
         Color sum(0.f);

@@ -33,9 +33,9 @@ struct SolveOptions {
   int rays = 16;             // point pairs a form factor (rays), a link (hierarchical)
   int directSamples = 4;     // points an element for H (lights that are not surfaces)
   float tolerance = 0.001f;  // residual (gauss_seidel, hierarchical) or unshot fraction (progressive)
-  int maxIterations = 1000;  // sweeps, shots or gather iterations
+  int maxIterations = 0;  // sweeps, shots or gather iterations; 0: 1000 sweeps or gathers, 10 shots a element
   // hierarchical
-  float linkTolerance = 0.002f;  // refine a link while F B_j > linkTolerance mean(B)
+  float linkTolerance = 0.001f;  // refine a link while F B_j > linkTolerance mean(B)
   float minElementSize = 0;      // no element edge below this (0: 1/64 of the largest patch edge)
   int refinements = 3;           // rounds of solve then refine
   uint64_t seed = 0;

@@ -48,25 +48,36 @@ def test_radiosity_scene_tolerance_catches_a_small_change(name):
     SCENES.check_control(name)
 
 
-def channel_means(img):
-    return np.asarray(img, np.float64)[..., :3].reshape(-1, 3).mean(axis=0)
+def lit_surface_means(img, reference):
+    """Each channel's mean over the pixels that do not see the light: both renderers show
+    its emission exactly, and its pixels (51-65% of the whole image's mean) would dilute
+    the comparison; its anti-aliased edge, with its neighbours, is left out too."""
+    ref = np.asarray(reference, np.float64)[..., :3]
+    light = ref.max(-1) > 1.0
+    near = light.copy()
+    near[1:] |= light[:-1]
+    near[:-1] |= light[1:]
+    near[:, 1:] |= light[:, :-1]
+    near[:, :-1] |= light[:, 1:]
+    keep = ~near
+    return np.asarray(img, np.float64)[..., :3][keep].mean(axis=0)
 
 
 def test_diffuse_cornell_box_matches_the_path_tracer():
     """The radiosity bake of scenes/cornell_radiosity.json against `path` on the same
-    (diffuse) box, converged (max_depth 100, 1024 spp): the image means agree within 1% per
-    channel (measured at 64 x 64: -0.8%, -0.8%, -0.6%; at 256 x 256 and 256 spp: -0.78%,
-    -0.72%, -0.44%). The radiosity render takes 64 spp too: the light's edge pixels are
-    bright enough that their coverage noise at 4 spp moves the mean by 0.6%. Control: walls
-    of reflectance 0.70 instead of 0.725 in the bake are 2-4% off."""
+    (diffuse) box, converged (max_depth 100, 1024 spp): the means of the lit surfaces (the
+    light's pixels left out) agree within 1% per channel (measured at 64 x 64: about -0.8%;
+    benchmarks/radiosity has the same at 128 x 128). The radiosity render takes 64 spp too,
+    so that the edges' anti-aliasing is not part of the error. Control: walls of reflectance
+    0.70 instead of 0.725 in the bake are 2-4% off."""
     size = ["film.width=64", "film.height=64", "film.aovs=[]"]
-    reference = channel_means(render(REPO / "scenes" / "cornell.json", spp=1024,
-                                     overrides=size + ["integrator.max_depth=100"]))
-    baked = channel_means(render(REPO / "scenes" / "cornell_radiosity.json", spp=64, overrides=size))
+    path = render(REPO / "scenes" / "cornell.json", spp=1024, overrides=size + ["integrator.max_depth=100"])
+    reference = lit_surface_means(path, path)
+    baked = lit_surface_means(render(REPO / "scenes" / "cornell_radiosity.json", spp=64, overrides=size), path)
     print("path", reference, "radiosity", baked, "relative", baked / reference - 1)
     assert np.all(np.abs(baked / reference - 1) < 0.01)
-    darker = channel_means(render(REPO / "scenes" / "cornell_radiosity.json", spp=64,
-                                  overrides=size + ["materials.white.reflectance=[0.7, 0.685, 0.655]"]))
+    darker = lit_surface_means(render(REPO / "scenes" / "cornell_radiosity.json", spp=64,
+                                      overrides=size + ["materials.white.reflectance=[0.7, 0.685, 0.655]"]), path)
     assert np.any(np.abs(darker / reference - 1) > 0.01)
 
 
