@@ -159,6 +159,8 @@ SolveStats progressive(Mesh& mesh, const std::vector<uint32_t>& leaves, const Ro
   }
   remaining = total;
   std::vector<float> row(n);
+  int64_t reported = 0;
+  if (ctx) ctx->setTotal(1000);
   // max_iterations counts shots; 0 (the default) allows 10 a element: reaching 1e-3 takes
   // about 4.5 shots a element in the Cornell box, and a fixed 1,000 stopped at an unshot
   // fraction of 0.15-0.37, which the ambient term then overestimates in an open scene.
@@ -193,6 +195,12 @@ SolveStats progressive(Mesh& mesh, const std::vector<uint32_t>& leaves, const Ro
     });
     remaining = 0;
     for (size_t i = 0; i < n; ++i) remaining += norm1(unshot[i]) * mesh.elements[leaves[i]].area;
+    // Progress in thousandths of the way, on a log scale, from all unshot to the tolerance.
+    if (ctx && total > 0 && remaining > 0) {
+      double done = std::log(remaining / total) / std::log(double(options.tolerance));
+      int64_t units = int64_t(1000 * std::clamp(done, 0.0, 1.0));
+      if (units > reported) ctx->advance(units - reported), reported = units;
+    }
   }
   stats.residual = total > 0 ? remaining / total : 0;
   // The ambient term (Cohen et al. 1988): the unshot radiosity, spread as if it were
@@ -239,8 +247,10 @@ class Hierarchy {
       for (uint32_t q : roots)
         if (p != q) refine(p, q);
     stats.formFactorSeconds += since(t0);
+    if (ctx_) ctx_->setTotal(options_.refinements + 1);  // progress: one unit a round
     for (int round = 0; round <= options_.refinements; ++round) {
       if (cancelled(ctx_)) return stats;
+      if (ctx_ && round > 0) ctx_->advance();
       if (round > 0) {
         auto t1 = Clock::now();
         if (!refineLinks()) break;  // nothing refined: the solution stands
