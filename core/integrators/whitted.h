@@ -315,6 +315,18 @@ class WhittedIntegrator : public Integrator {
   Color directLightAt(const Scene& scene, const ShadingContext& sc, const Vec3f& p, const Vec3f& pError,
                       const Vec3f& ng, const Material& m, SampleStream& samples,
                       RayCounters& counters) const {
+    return lightsThrough(
+        scene, sc, p, pError, ng, m, [&m](const ShadingContext& c, const Vec3f& wi) { return m.brdf(c, wi); },
+        samples, counters);
+  }
+
+  // Direct light from every light through `brdf(sc, wi)` (the material's own, or a part of
+  // it: the radiosity integrator's highlights), with whitted's hemisphere tests, bump
+  // shadowing and shadow rays.
+  template <typename Brdf>
+  Color lightsThrough(const Scene& scene, const ShadingContext& sc, const Vec3f& p, const Vec3f& pError,
+                      const Vec3f& ng, const Material& m, const Brdf& brdf, SampleStream& samples,
+                      RayCounters& counters) const {
     Color total(0.f);
     for (size_t i = 0; i < scene.lights.size(); ++i) {
       const Light& light = *scene.lights[i];
@@ -332,7 +344,7 @@ class WhittedIntegrator : public Integrator {
           cosTheta = std::abs(cosTheta);
         else if (cosTheta <= 0 || dot(ng, ls.wi) <= 0)
           continue;
-        Color f = m.brdf(sc, ls.wi);
+        Color f = brdf(sc, ls.wi);
         if (isBlack(f)) continue;
         Color contribution = f * ls.value * (cosTheta * bumpShadowing(sc, ls.wi));
         if (scene.shadowRays[i]) {

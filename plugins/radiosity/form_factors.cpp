@@ -182,6 +182,7 @@ std::vector<HemicubePolygon> hemicubePolygons(const Mesh& mesh, const std::vecto
     // An element at the collapsed corner of a triangle patch is a triangle.
     poly.count = (p.triangle && e.t1 == 1.0f) ? 3 : 4;
     poly.id = int(k);
+    poly.oneSided = true;  // an element emits from its front only
     polygons.push_back(poly);
   }
   for (const Occluder& o : mesh.occluders) {

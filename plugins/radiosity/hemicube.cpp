@@ -262,6 +262,8 @@ void Hemicube::formFactors(const Vec3f& p, const Vec3f& n, const Vec3f& up,
     }
     lp.normal = normal;
     lp.offset = lp.count > 0 ? dot(normal, centroid) / float(lp.count) : 0;
+    // p (the origin) lies behind the plane when the normal points away from it.
+    if (poly.oneSided && lp.offset >= 0) lp.id = -1;
     // Nothing to draw: wholly below the near plane, degenerate, or a plane through p (seen
     // edge-on, whose 1 / depth would be undefined).
     if (lp.count < 3 || !above || !(std::abs(lp.offset) > 1e-6f * length(normal) * extent)) lp.count = 0;

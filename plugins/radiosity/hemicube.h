@@ -18,11 +18,14 @@
 namespace lancer::radiosity {
 
 // A planar convex polygon of 3 or 4 vertices. id >= 0 receives form factor; id < 0 only
-// hides what lies behind it (an occluder that is not part of the solution).
+// hides what lies behind it (an occluder that is not part of the solution). A one-sided
+// polygon sends light only from its front (the side its winding's right-hand normal points
+// to): seen from behind, it hides what lies behind it and receives nothing.
 struct HemicubePolygon {
   Vec3f v[4];
   int count = 4;
   int id = -1;
+  bool oneSided = false;
 };
 
 class Hemicube {

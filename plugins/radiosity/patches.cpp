@@ -64,8 +64,7 @@ uint32_t Mesh::split(uint32_t index) {
   Element a = parent, b = parent;
   a.child = b.child = -1;
   a.depth = b.depth = uint8_t(std::min(255, parent.depth + 1));
-  a.radiosity = b.radiosity = parent.radiosity;
-  a.gathered = b.gathered = Color(0.f);
+  a.gathered = b.gathered = Color(0.f);  // radiosity, reflectance and direct light: the parent's
   if (axis == 0) {
     a.s1 = b.s0 = 0.5f * (parent.s0 + parent.s1);
   } else {

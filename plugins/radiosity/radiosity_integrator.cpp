@@ -63,8 +63,16 @@ class RadiosityIntegrator final : public WhittedIntegrator {
     for (const auto& pass : scene.passes)
       if (pass->type == "radiosity" && !bake_) bake_ = scene.passResults.find<RadiosityBake>(pass->name);
     if (!bake_) throw Error(scene.name + ": the radiosity pass produced no bake");
-    highlights_.clear();
-    for (const auto& m : scene.materials) highlights_[m.get()] = !lambertianOnly(*m);
+    // Per top-level object (the ones a bake holds): whether its material has a highlight.
+    std::map<const Material*, bool> probed;
+    highlights_.assign(scene.objects.size(), 0);
+    for (size_t o = 0; o < scene.objects.size(); ++o) {
+      const Material* m = scene.objects[o].material;
+      if (!m) continue;
+      auto [it, fresh] = probed.try_emplace(m, false);
+      if (fresh) it->second = !lambertianOnly(*m);
+      highlights_[o] = it->second;
+    }
   }
 
  protected:
@@ -80,43 +88,23 @@ class RadiosityIntegrator final : public WhittedIntegrator {
                                     s.sc.frontFace, reflected))
       return WhittedIntegrator::surfaceLight(scene, s, eye, eyeAtInfinity, samples, counters);
     Color c = reflected * kInvPi;
-    auto it = highlights_.find(s.object->material);
-    if (it != highlights_.end() && it->second) c += highlightsAt(scene, s, samples, counters);
+    if (highlights_[object]) {
+      // The BRDF's part above kd / pi, lit by every light as whitted lights a hit.
+      const Material& m = *s.object->material;
+      const Color kd = m.diffuse(s.sc) * kInvPi;
+      c += lightsThrough(
+          scene, s.sc, s.hit.p, s.hit.pError, s.sc.ng, m,
+          [&m, kd](const ShadingContext& sc, const Vec3f& wi) {
+            return max(m.brdf(sc, wi) - kd, Color(0.f));
+          },
+          samples, counters);
+    }
     return c;
   }
 
  private:
-  // The BRDF's part above kd / pi, lit by every light as whitted lights a hit.
-  Color highlightsAt(const Scene& scene, const ShadedHit& s, SampleStream& samples,
-                     RayCounters& counters) const {
-    const Material& m = *s.object->material;
-    const ShadingContext& sc = s.sc;
-    const Color kd = m.diffuse(sc) * kInvPi;
-    Color total(0.f);
-    for (size_t i = 0; i < scene.lights.size(); ++i) {
-      const Light& light = *scene.lights[i];
-      if (light.isAmbient()) continue;
-      const int n = light.sampleCount();
-      Color sum(0.f);
-      for (int k = 0; k < n; ++k) {
-        LightSample ls;
-        if (!light.sample(s.hit.p, samples, ls)) continue;
-        float cosTheta = dot(sc.n, ls.wi);
-        if (cosTheta <= 0 || dot(sc.ng, ls.wi) <= 0) continue;
-        Color f = max(m.brdf(sc, ls.wi) - kd, Color(0.f));
-        if (isBlack(f)) continue;
-        Color contribution = f * ls.value * cosTheta;
-        if (scene.shadowRays[i])
-          contribution *= lightTransmittance(scene, light, s.hit.p, s.hit.pError, sc.ng, ls, counters);
-        sum += contribution;
-      }
-      total += sum / float(n);
-    }
-    return total;
-  }
-
   const RadiosityBake* bake_ = nullptr;
-  std::map<const Material*, bool> highlights_;
+  std::vector<uint8_t> highlights_;  // by object (geometry id)
 };
 
 }  // namespace

@@ -93,8 +93,7 @@ class RadiosityPass final : public Pass {
       }
       lm.finish();
     }
-    seed_ = uint64_t(p.integer("seed", 0, 0));
-    options_.seed = seed_;
+    options_.seed = uint64_t(p.integer("seed", 0, 0));
   }
 
   void declareEffects(EffectsBuilder& b) const override {
@@ -235,7 +234,6 @@ class RadiosityPass final : public Pass {
   RadiosityBake::Mode mode_ = RadiosityBake::Mode::Vertex;
   RadiosityBake::LightMapOptions lightMap_;
   std::filesystem::path file_;
-  uint64_t seed_ = 0;
 };
 
 }  // namespace

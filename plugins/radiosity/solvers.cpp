@@ -57,14 +57,9 @@ class RowSource {
       // and nothing the element could see: a thousandth of its size.
       float near = std::max(1e-3f * std::sqrt(e.area), 1e-7f);
       hemicubes_.local().formFactors(e.centre, n, perpendicular(n), polygons_, near, factors);
+      // (Elements are one-sided polygons: one seen from behind, a light's back from the
+      // ceiling above it, shades the cells it covers and gets no form factor.)
       factors[k] = 0;
-      // The z-buffer hides with both sides of a polygon, but an element sends light only
-      // from its front: one seen from behind (a light's back, from the ceiling above it)
-      // shades the cells it covers and gets no form factor.
-      for (size_t j = 0; j < leaves_.size(); ++j) {
-        const Element& f = mesh_.elements[leaves_[j]];
-        if (factors[j] != 0 && dot(e.centre - f.centre, mesh_.patches[f.patch].normal) <= 0) factors[j] = 0;
-      }
       std::copy(factors.begin(), factors.end(), out);
       return;
     }
@@ -282,9 +277,8 @@ class Hierarchy {
       uint32_t first = mesh_.split(e);
       // Fresh leaves: reflectance at their own centre (textures), direct light to come.
       for (uint32_t c = first; c < first + 2; ++c) {
-        Element& n = mesh_.elements[c];
+        Element& n = mesh_.elements[c];  // the parent's direct light until updateDirect()
         n.reflectance = reflectanceAt(scene_, mesh_.patches[n.patch], n.centre);
-        n.direct = mesh_.elements[e].direct;
       }
       fresh_.push_back(first);
       fresh_.push_back(first + 1);
@@ -333,10 +327,7 @@ class Hierarchy {
     }
   }
 
-  void addLink(uint32_t p, uint32_t q) {
-    if (links_.size() <= p) links_.resize(mesh_.elements.size());
-    pending_.push_back({p, q});
-  }
+  void addLink(uint32_t p, uint32_t q) { pending_.push_back({p, q}); }
 
   // Form factors of the links found since the last call, in parallel.
   void resolvePending() {
@@ -360,7 +351,8 @@ class Hierarchy {
     bool any = false;
     const size_t count = links_.size();
     for (size_t p = 0; p < count; ++p) {
-      std::vector<Link> keep;
+      // Refined links become pending ones (resolved below, after every receiver); the
+      // others stay.
       std::vector<Link> old = std::move(links_[p]);
       links_[p].clear();
       for (const Link& l : old) {
@@ -370,11 +362,9 @@ class Hierarchy {
           refine(uint32_t(p), l.source);
           any = true;
         } else {
-          keep.push_back(l);
+          links_[p].push_back(l);
         }
       }
-      if (links_.size() <= p) links_.resize(mesh_.elements.size());
-      for (const Link& l : keep) links_[p].push_back(l);
     }
     resolvePending();
     return any;
@@ -547,12 +537,12 @@ SolveStats solve(const Scene& scene, Mesh& mesh, const SolveOptions& options, Pa
     if (options.solver == "gauss_seidel") {
       if (ctx) ctx->setTotal(int64_t(leaves.size()));
       std::vector<float> F = formFactorMatrix(mesh, leaves, options, vis, ctx);
-      stats.formFactorSeconds = since(t0);
+      const double formFactorSeconds = since(t0);
       auto t1 = Clock::now();
       uint64_t direct = stats.directRays;
       stats = gaussSeidel(mesh, leaves, F, options, ctx);
       stats.directRays = direct;
-      stats.formFactorSeconds = since(t0) - since(t1);
+      stats.formFactorSeconds = formFactorSeconds;
       stats.solveSeconds = since(t1);
     } else {
       RowSource rows(mesh, leaves, options, vis);

@@ -15,6 +15,8 @@
 //   - Hemicube.OccluderHidesExactlyTheHiddenPart: an occluder (id -1) over everything
 //     leaves 0; one over the half x < 0 leaves the form factor of the half x > 0, drawn
 //     alone. Control: the same occluder behind the polygon hides nothing.
+//   - Hemicube.OneSidedPolygonsSeenFromBehindOnlyHide: a one-sided polygon is credited from
+//     its front only, and hides from behind. Control: two-sided, it is credited from behind.
 //   - Hemicube.BasePlane: a polygon behind the base plane, and the polygon p lies on, get
 //     0. Control: the same polygons lifted above the near plane get a form factor.
 //   - Hemicube.RotationInvariance: an off-axis disk (a coaxial one is trivially invariant)
@@ -226,6 +228,26 @@ TEST_CASE("Hemicube.OccluderHidesExactlyTheHiddenPart") {
   // Control: behind the polygon the occluder hides nothing.
   const HemicubePolygon behind = quad({-50, -50, 3}, {0, -50, 3}, {0, 50, 3}, {-50, 50, 3}, -1);
   CHECK(formFactors(cube, p, kZ, kY, {behind, target}, 1)[0] == Approx(full).epsilon(1e-6));
+}
+
+TEST_CASE("Hemicube.OneSidedPolygonsSeenFromBehindOnlyHide") {
+  Hemicube cube(128);
+  const Vec3f p(0, 0, 0);
+  // square(kY, kX) winds towards -z, facing p below it; square(kX, kY) faces away.
+  HemicubePolygon facing = square({0, 0, 2}, kY, kX, 1.0f, 0), away = square({0, 0, 2}, kX, kY, 1.0f, 0);
+  facing.oneSided = away.oneSided = true;
+  const float full = formFactors(cube, p, kZ, kY, {facing}, 1)[0];
+  CHECK(full > 0.05f);
+  CHECK(formFactors(cube, p, kZ, kY, {away}, 1)[0] == 0.0f);
+  // Control: the same polygon two-sided is credited from behind too.
+  away.oneSided = false;
+  CHECK(formFactors(cube, p, kZ, kY, {away}, 1)[0] == Approx(full).epsilon(1e-6));
+  // Seen from behind it still hides: a one-sided square facing away in front of the target.
+  HemicubePolygon shade = square({0, 0, 1}, kX, kY, 100.0f, 1);
+  shade.oneSided = true;
+  std::vector<float> both = formFactors(cube, p, kZ, kY, {shade, facing}, 2);
+  CHECK(both[0] == 0.0f);
+  CHECK(both[1] == 0.0f);
 }
 
 TEST_CASE("Hemicube.BasePlane") {
