@@ -10,6 +10,7 @@ target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/hair/strand_file
                                     ${CMAKE_SOURCE_DIR}/plugins/hair/groom.cpp)
 target_sources(lancer_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/hair/deep_shadow_map.cpp)  # test_deep_shadows.cpp
 target_link_libraries(lancer_tests PRIVATE lancer_radiosity)  # test_radiosity*.cpp: meshing, form factors, solvers
+target_link_libraries(lancer_tests PRIVATE lancer_lsystem)  # test_lsystem.cpp: grammar, tDOL, turtle, trees
 target_compile_definitions(lancer_tests PRIVATE LANCER_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                 LANCER_BINARY_DIR="${CMAKE_BINARY_DIR}")
 include(Catch)

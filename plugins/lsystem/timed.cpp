@@ -1,0 +1,156 @@
+#include "plugins/lsystem/timed.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+#include "core/error.h"
+#include "plugins/lsystem/expression.h"
+
+namespace lancer::lsystem {
+namespace {
+
+size_t skipSpaces(const std::string& s, size_t i) {
+  while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+  return i;
+}
+
+bool isNameChar(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+}
+
+// "(name, number)" at s[i] == '('; returns past ')'.
+size_t parseLetter(const std::string& s, size_t i, TimedLetter& out) {
+  size_t start = i = skipSpaces(s, i + 1);
+  if (i < s.size() && !isNameChar(s[i]) && s[i] != ',' && s[i] != ')' &&
+      !std::isspace(static_cast<unsigned char>(s[i])))
+    ++i;  // a one-character letter that is a turtle symbol, "(F,0)"
+  else
+    while (i < s.size() && isNameChar(s[i])) ++i;
+  if (i == start) throw SyntaxError{start, "expected a letter's name"};
+  out.name = s.substr(start, i - start);
+  i = skipSpaces(s, i);
+  if (i >= s.size() || s[i] != ',') throw SyntaxError{i, "expected ',' and the age of '" + out.name + "'"};
+  i = skipSpaces(s, i + 1);
+  const char* begin = s.c_str() + i;
+  char* stop = nullptr;
+  out.age = std::strtod(begin, &stop);
+  if (stop == begin || !std::isfinite(out.age) || out.age < 0)
+    throw SyntaxError{i, "expected a finite age of at least 0 for '" + out.name + "'"};
+  i = skipSpaces(s, i + size_t(stop - begin));
+  if (i >= s.size() || s[i] != ')') throw SyntaxError{i, "expected ')'"};
+  return i + 1;
+}
+
+std::vector<TimedLetter> parseWordRange(const std::string& s, size_t i, size_t end) {
+  std::vector<TimedLetter> word;
+  for (i = skipSpaces(s, i); i < end; i = skipSpaces(s, i)) {
+    TimedLetter letter;
+    if (s[i] == '(') {
+      i = parseLetter(s, i, letter);
+      if (i > end) throw SyntaxError{end, "expected ')'"};
+    } else if (s[i] == ')' || s[i] == ',') {
+      throw SyntaxError{i, "unexpected '" + std::string(1, s[i]) + "'"};
+    } else {
+      letter.name = std::string(1, s[i++]);
+    }
+    word.push_back(std::move(letter));
+  }
+  return word;
+}
+
+}  // namespace
+
+std::vector<TimedLetter> parseTimedWord(const std::string& text) {
+  return parseWordRange(text, 0, text.size());
+}
+
+TimedProduction parseTimedProduction(const std::string& text) {
+  size_t arrow = text.find("->");
+  if (arrow == std::string::npos) throw SyntaxError{0, "expected '(letter, terminal age) -> successor'"};
+  size_t i = skipSpaces(text, 0);
+  if (i >= arrow || text[i] != '(') throw SyntaxError{i, "expected '(letter, terminal age)'"};
+  TimedLetter head;
+  i = skipSpaces(text, parseLetter(text, i, head));
+  if (i != arrow) throw SyntaxError{i, "expected '->'"};
+  TimedProduction p;
+  p.letter = head.name;
+  p.terminalAge = head.age;
+  p.successor = parseWordRange(text, arrow + 2, text.size());
+  return p;
+}
+
+std::string timedWordString(const std::vector<TimedLetter>& word) {
+  std::string out;
+  char buffer[64];
+  for (const TimedLetter& l : word) {
+    std::snprintf(buffer, sizeof buffer, "%.6g", l.age);
+    out += "(" + l.name + "," + buffer + ")";
+  }
+  return out;
+}
+
+TimedSystem::TimedSystem(std::vector<TimedLetter> axiom, std::vector<TimedProduction> productions)
+    : axiom_(std::move(axiom)) {
+  for (TimedProduction& p : productions) {
+    std::string letter = p.letter;
+    if (!productions_.emplace(letter, std::move(p)).second)
+      throw Error("two productions for the letter '" + letter + "' (a tDOL-system is deterministic)");
+  }
+  // Every new letter must live for a positive time, or a derivation would divide for ever
+  // at one instant.
+  for (const auto& [name, p] : productions_)
+    for (const TimedLetter& b : p.successor) {
+      double beta = terminalAge(b.name);
+      if (!(b.age < beta))
+        throw Error("the production of '" + name + "' gives '" + b.name + "' the initial age " +
+                    std::to_string(b.age) + ", not below its terminal age " + std::to_string(beta) +
+                    " (its lifetime must be positive)");
+    }
+  for (const TimedLetter& a : axiom_)
+    if (a.age > terminalAge(a.name))
+      throw Error("the axiom's '" + a.name + "' is older (" + std::to_string(a.age) +
+                  ") than its terminal age " + std::to_string(terminalAge(a.name)));
+}
+
+double TimedSystem::terminalAge(const std::string& letter) const {
+  auto p = productions_.find(letter);
+  return p == productions_.end() ? std::numeric_limits<double>::infinity() : p->second.terminalAge;
+}
+
+std::vector<TimedLetter> TimedSystem::derive(double t, size_t maxLetters) const {
+  if (!(t >= 0) || !std::isfinite(t))
+    throw Error("the time of a tDOL-system must be a finite number of at least 0");
+  std::vector<TimedLetter> out;
+  // Pending (letter, local age, time left), the next to expand on top: axiom 1 keeps the
+  // order of the word, axiom 3 replaces a letter by its successors in place.
+  struct Pending {
+    const TimedLetter* letter;
+    double age, time;
+  };
+  std::vector<Pending> stack;
+  for (size_t i = axiom_.size(); i-- > 0;) stack.push_back({&axiom_[i], axiom_[i].age, t});
+  while (!stack.empty()) {
+    Pending p = stack.back();
+    stack.pop_back();
+    auto production = productions_.find(p.letter->name);
+    if (production == productions_.end() || p.age + p.time <= production->second.terminalAge) {
+      out.push_back({p.letter->name, p.age + p.time});  // axiom 2
+      if (out.size() > maxLetters)
+        throw Error("the tDOL-system has more than " + std::to_string(maxLetters) + " letters at time " +
+                    std::to_string(t) + " (lower 'time', or raise 'max_modules')");
+      continue;
+    }
+    const TimedProduction& q = production->second;
+    double left = p.time - (q.terminalAge - p.age);  // axiom 3
+    for (size_t i = q.successor.size(); i-- > 0;)
+      stack.push_back({&q.successor[i], q.successor[i].age, left});
+    if (stack.size() > maxLetters)
+      throw Error("the tDOL-system has more than " + std::to_string(maxLetters) + " letters");
+  }
+  return out;
+}
+
+}  // namespace lancer::lsystem
