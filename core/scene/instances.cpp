@@ -47,6 +47,10 @@ class InstancedShape final : public Shape {
   }
 
   std::string describe() const override { return shape_->describe(); }
+  // Per-primitive attributes are the prototype's (primId and uv are its shape's own).
+  bool attribute(const std::string& name, uint32_t primId, Vec2f uv, Color& value) const override {
+    return shape_->attribute(name, primId, uv, value);
+  }
 
  private:
   Ray toPrototype(const Ray& ray) const {

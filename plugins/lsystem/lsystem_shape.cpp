@@ -173,6 +173,7 @@ std::unique_ptr<Shape> makeLSystem(const Params& params, BuildContext& context) 
   limits.maxModules = uint64_t(params.integer("max_modules", 20'000'000, 1));
   Word word;
   std::string what;
+  int iterations = 0;
   if (params.has("timed")) {
     for (const char* key : {"axiom", "productions", "iterations", "seed"})
       if (params.has(key)) params.fail(key, "a timed system takes its axiom and productions in 'timed'");
@@ -251,7 +252,7 @@ std::unique_ptr<Shape> makeLSystem(const Params& params, BuildContext& context) 
       failSyntax(params, "axiom", axiomText, e);
     }
     std::vector<Production> productions = readProductions(params, constants);
-    int iterations = params.integer("iterations", 0, 0);
+    iterations = params.integer("iterations", 0, 0);
     uint64_t seed = uint64_t(params.integer("seed", 0, 0));
     try {
       word = LSystem(std::move(axiom), std::move(productions), seed).derive(iterations, limits);
@@ -259,14 +260,17 @@ std::unique_ptr<Shape> makeLSystem(const Params& params, BuildContext& context) 
       params.fail("iterations", e.what());
     }
     what = "L-system of " + std::to_string(iterations) + (iterations == 1 ? " step, " : " steps, ") +
-           thousands(word.size()) + " modules";
+           thousands(word.size()) + (word.size() == 1 ? " module" : " modules");
   }
   TurtleStats stats;
   PlantGeometry plant;
   try {
     plant = interpretWord(word, turtle, &stats);
   } catch (const Error& e) {
-    params.fail(params.has("timed") ? "timed" : "productions", std::string("the derived word: ") + e.what());
+    params.fail(params.has("timed") ? "timed"
+                : iterations > 0    ? "productions"
+                                    : "axiom",
+                std::string(iterations > 0 ? "the derived word: " : "") + e.what());
   }
   return finishPlant(params, context, std::move(plant), what, secondsSince(start));
 }

@@ -17,6 +17,12 @@ size_t skipSpaces(const std::string& s, size_t i) {
   return i;
 }
 
+std::string number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", v);
+  return buffer;
+}
+
 bool isNameChar(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
 }
@@ -106,13 +112,13 @@ TimedSystem::TimedSystem(std::vector<TimedLetter> axiom, std::vector<TimedProduc
       double beta = terminalAge(b.name);
       if (!(b.age < beta))
         throw Error("the production of '" + name + "' gives '" + b.name + "' the initial age " +
-                    std::to_string(b.age) + ", not below its terminal age " + std::to_string(beta) +
+                    number(b.age) + ", not below its terminal age " + number(beta) +
                     " (its lifetime must be positive)");
     }
   for (const TimedLetter& a : axiom_)
     if (a.age > terminalAge(a.name))
-      throw Error("the axiom's '" + a.name + "' is older (" + std::to_string(a.age) +
-                  ") than its terminal age " + std::to_string(terminalAge(a.name)));
+      throw Error("the axiom's '" + a.name + "' is older (" + number(a.age) + ") than its terminal age " +
+                  number(terminalAge(a.name)));
 }
 
 double TimedSystem::terminalAge(const std::string& letter) const {
@@ -140,7 +146,7 @@ std::vector<TimedLetter> TimedSystem::derive(double t, size_t maxLetters) const 
       out.push_back({p.letter->name, p.age + p.time});  // axiom 2
       if (out.size() > maxLetters)
         throw Error("the tDOL-system has more than " + std::to_string(maxLetters) + " letters at time " +
-                    std::to_string(t) + " (lower 'time', or raise 'max_modules')");
+                    number(t) + " (lower 'time', or raise 'max_modules')");
       continue;
     }
     const TimedProduction& q = production->second;

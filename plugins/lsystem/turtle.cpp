@@ -74,7 +74,7 @@ class Interpreter {
     State start;
     start.width = settings_.width;
     start.step = settings_.step;
-    draw(0, w_.size(), out_.pieces[0], start, settings_.instancing);
+    draw(0, w_.size(), 0, start, settings_.instancing);
     if (stats) *stats = stats_;
     return std::move(out_);
   }
@@ -116,7 +116,10 @@ class Interpreter {
   uint64_t rangeHash(size_t i, size_t j) const { return prefix_[j] - prefix_[i] * power_[j - i]; }
 
   // Draws w_[begin, end) into the piece from state s.
-  void draw(size_t begin, size_t end, PlantPiece& piece, State s, bool instancing) {
+  // Draws w_[begin, end) into piece pieceIndex from state s.
+  void draw(size_t begin, size_t end, uint32_t pieceIndex, State s, bool instancing) {
+    // By index: building a repeated branch's piece may grow out_.pieces.
+    auto piece = [&]() -> PlantPiece& { return out_.pieces[pieceIndex]; };
     std::vector<State> stack;
     std::vector<std::vector<Vec3d>> leaves;
     for (size_t i = begin; i < end; ++i) {
@@ -132,9 +135,9 @@ class Interpreter {
             s.lastBranch = -1;
           } else if (m.symbol == 'F') {
             float r = float(0.5 * s.width);
-            if (s.lastBranch >= 0) piece.branchPoints[2 * size_t(s.lastBranch) + 1].radius = r;
-            piece.addBranch(Vec3f(s.p), r, Vec3f(next), r, s.color);
-            s.lastBranch = int64_t(piece.branchCount() - 1);
+            if (s.lastBranch >= 0) piece().branchPoints[2 * size_t(s.lastBranch) + 1].radius = r;
+            piece().addBranch(Vec3f(s.p), r, Vec3f(next), r, s.color);
+            s.lastBranch = int64_t(piece().branchCount() - 1);
           } else {
             s.lastBranch = -1;
           }
@@ -194,7 +197,7 @@ class Interpreter {
           break;
         case '}': {
           if (leaves.empty()) throw Error("'}' without '{'" + at(i));
-          addLeaf(piece, leaves.back(), s.color);
+          addLeaf(piece(), leaves.back(), s.color);
           leaves.pop_back();
           break;
         }
@@ -237,7 +240,7 @@ class Interpreter {
       State local;
       local.width = s.width;
       local.step = s.step;
-      draw(i, j, out_.pieces.back(), local, false);
+      draw(i, j, piece, local, false);
       pieces_[key] = {piece, i};
     } else {
       // A hash collision would place the wrong branch: compare the modules.

@@ -50,8 +50,8 @@ LSystem makeSystem(const std::string& axiom, const std::vector<std::string>& rul
   return LSystem(parseWord(axiom, {}), std::move(productions), seed);
 }
 
-const std::vector<std::string> kFigure125 = {"A -> [&FL!A]/////’[&FL!A]///////’[&FL!A]", "F -> S/////F", "S -> FL",
-                                             "L -> [’’’∧∧{-f+f+f-|-f+f+f}]"};
+const std::vector<std::string> kFigure125 = {"A -> [&FL!A]/////’[&FL!A]///////’[&FL!A]", "F -> S/////F",
+                                             "S -> FL", "L -> [’’’∧∧{-f+f+f-|-f+f+f}]"};
 
 // Every branch (both ends, both radii) and leaf triangle of a plant, with parts applied.
 std::vector<std::array<float, 8>> flatBranches(const PlantGeometry& g) {
@@ -61,7 +61,8 @@ std::vector<std::array<float, 8>> flatBranches(const PlantGeometry& g) {
     double scale = 1;
     part.toPlant.isSimilarity(&scale);
     for (size_t k = 0; k < p.branchCount(); ++k) {
-      Vec3f a = part.toPlant.point(p.branchPoints[2 * k].p), b = part.toPlant.point(p.branchPoints[2 * k + 1].p);
+      Vec3f a = part.toPlant.point(p.branchPoints[2 * k].p),
+            b = part.toPlant.point(p.branchPoints[2 * k + 1].p);
       out.push_back({a.x, a.y, a.z, b.x, b.y, b.z, float(p.branchPoints[2 * k].radius * scale),
                      float(p.branchColor[k] + part.colorOffset)});
     }
@@ -86,7 +87,8 @@ std::vector<std::array<float, 9>> flatLeaves(const PlantGeometry& g) {
 // Rows sorted on values that agree only to rounding may pair differently: each column is
 // compared as a sorted list of its own.
 template <size_t N>
-float largestDifference(const std::vector<std::array<float, N>>& a, const std::vector<std::array<float, N>>& b) {
+float largestDifference(const std::vector<std::array<float, N>>& a,
+                        const std::vector<std::array<float, N>>& b) {
   REQUIRE(a.size() == b.size());
   float worst = 0;
   for (size_t k = 0; k < N; ++k) {
@@ -148,8 +150,10 @@ TEST_CASE("LSystem.Figure125Counts") {
 TEST_CASE("LSystem.Parametric") {
   CHECK(makeSystem("A(0)", {"A(x) : x < 3 -> F(x)A(x+1)"}).derive(5).str() == "F(0)F(1)F(2)A(3)");
   // The first production that matches applies; a module of another arity matches none.
-  CHECK(makeSystem("A(5)B(1,2)", {"A(x) : x > 4 -> C", "A(x) -> D", "B(x) -> E"}).derive(1).str() == "CB(1,2)");
-  CHECK(makeSystem("A(2)", {"A(x) -> F(x*0.5)[+(45)A(x/2)]"}).derive(2).str() == "F(1)[+(45)F(0.5)[+(45)A(0.5)]]");
+  CHECK(makeSystem("A(5)B(1,2)", {"A(x) : x > 4 -> C", "A(x) -> D", "B(x) -> E"}).derive(1).str() ==
+        "CB(1,2)");
+  CHECK(makeSystem("A(2)", {"A(x) -> F(x*0.5)[+(45)A(x/2)]"}).derive(2).str() ==
+        "F(1)[+(45)F(0.5)[+(45)A(0.5)]]");
 }
 
 TEST_CASE("LSystem.Conditions") {
@@ -193,7 +197,8 @@ TEST_CASE("LSystem.SyntaxErrors") {
     return std::string("no error");
   };
   CHECK(message("A F") == "0: expected 'predecessor -> successor'");
-  CHECK(message("A(x) -> F(y)") == "10: unknown name 'y' (not a parameter of the predecessor nor a constant)");
+  CHECK(message("A(x) -> F(y)") ==
+        "10: unknown name 'y' (not a parameter of the predecessor nor a constant)");
   CHECK(message("A(x) -> F(x") == "11: expected ')'");
   CHECK(message("A(x,x) -> F") == "4: parameter 'x' is declared twice");
   CHECK(message("A(x) : x > -> F") == "11: expected a number, a name or '('");
@@ -202,8 +207,8 @@ TEST_CASE("LSystem.SyntaxErrors") {
 
 TEST_CASE("Timed.SeedExample") {
   std::vector<TimedProduction> p;
-  for (const char* text : {"(a_r,1) -> (a_l,0)(b_r,0)", "(a_l,1) -> (b_l,0)(a_r,0)", "(b_r,1) -> (a_r,0)",
-                           "(b_l,1) -> (a_l,0)"})
+  for (const char* text :
+       {"(a_r,1) -> (a_l,0)(b_r,0)", "(a_l,1) -> (b_l,0)(a_r,0)", "(b_r,1) -> (a_r,0)", "(b_l,1) -> (a_l,0)"})
     p.push_back(parseTimedProduction(text));
   TimedSystem anabaena(parseTimedWord("(a_r,0)"), p);
   CHECK(timedWordString(anabaena.derive(0.5)) == "(a_r,0.5)");
@@ -218,7 +223,8 @@ TEST_CASE("Timed.SeedExample") {
     f0 = f1, f1 = f2;
   }
   // Turtle symbols are letters without productions.
-  CHECK(timedWordString(TimedSystem(parseTimedWord("[+(a,0)]"), {parseTimedProduction("(a,2) -> (b,1)")}).derive(3)) ==
+  CHECK(timedWordString(
+            TimedSystem(parseTimedWord("[+(a,0)]"), {parseTimedProduction("(a,2) -> (b,1)")}).derive(3)) ==
         "([,3)(+,3)(b,2)(],3)");
 }
 
@@ -228,7 +234,7 @@ TEST_CASE("Timed.ZeroLifetimeIsRefused") {
     FAIL("no error");
   } catch (const Error& e) {
     CHECK(std::string(e.what()) ==
-          "the production of 'a' gives 'a' the initial age 1.000000, not below its terminal age 1.000000 (its lifetime "
+          "the production of 'a' gives 'a' the initial age 1, not below its terminal age 1 (its lifetime "
           "must be positive)");
   }
   try {
@@ -331,7 +337,8 @@ TEST_CASE("Turtle.InstancedEqualsFlat") {
 
 TEST_CASE("FractalTree.Counts") {
   FractalTreeSettings s;
-  s.generator = {{{0, 0, 0}, {0, 0.4, 0}, 0, false}, {{0, 0.4, 0}, {0.3, 0.8, 0}, 0, true},
+  s.generator = {{{0, 0, 0}, {0, 0.4, 0}, 0, false},
+                 {{0, 0.4, 0}, {0.3, 0.8, 0}, 0, true},
                  {{0, 0.4, 0}, {-0.3, 0.8, 0}, 90, true}};
   for (int depth = 0; depth <= 6; ++depth) {
     s.depth = depth;
@@ -365,7 +372,8 @@ TEST_CASE("FractalTree.TipPosition") {
   s.depth = 2;
   g = buildFractalTree(s);
   std::vector<Vec3d> ends;
-  for (size_t k = 0; k < g.pieces[0].branchCount(); ++k) ends.push_back(Vec3d(g.pieces[0].branchPoints[2 * k + 1].p));
+  for (size_t k = 0; k < g.pieces[0].branchCount(); ++k)
+    ends.push_back(Vec3d(g.pieces[0].branchPoints[2 * k + 1].p));
   auto has = [&](Vec3d p) {
     return std::any_of(ends.begin(), ends.end(), [&](const Vec3d& e) { return length(e - p) < 1e-6; });
   };
@@ -378,8 +386,10 @@ TEST_CASE("FractalTree.TipPosition") {
 
 TEST_CASE("FractalTree.InstancedEqualsFlat") {
   FractalTreeSettings s;
-  s.generator = {{{0, 0, 0}, {0, 0.45, 0}, 0, false}, {{0, 0.45, 0}, {0.25, 0.85, 0.05}, 30, true},
-                 {{0, 0.45, 0}, {-0.2, 0.8, 0.2}, 120, true}, {{0, 0.45, 0}, {0.05, 0.9, -0.25}, 250, true}};
+  s.generator = {{{0, 0, 0}, {0, 0.45, 0}, 0, false},
+                 {{0, 0.45, 0}, {0.25, 0.85, 0.05}, 30, true},
+                 {{0, 0.45, 0}, {-0.2, 0.8, 0.2}, 120, true},
+                 {{0, 0.45, 0}, {0.05, 0.9, -0.25}, 250, true}};
   s.depth = 6;
   s.leafSize = 0.3;
   PlantGeometry instanced = buildFractalTree(s);
