@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 namespace lancer::lsystem {
@@ -16,7 +17,7 @@ class ExpressionParser {
   Expression run() {
     parseOr();
     skip();
-    if (pos_ != end_) fail("unexpected '" + std::string(1, s_[pos_]) + "'");
+    if (pos_ != end_) fail("unexpected '" + printable(s_[pos_]) + "'");
     Expression e;
     e.code_ = std::move(code_);
     e.maxStack_ = maxDepth_;
@@ -173,6 +174,20 @@ class ExpressionParser {
   std::vector<Expression::Instr> code_;
   int depth_ = 0, maxDepth_ = 0, nesting_ = 0;
 };
+
+std::string printable(const std::string& text) {
+  std::string out;
+  for (unsigned char c : text) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += char(c);
+    } else {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\x%02x", c);
+      out += buffer;
+    }
+  }
+  return out;
+}
 
 Expression Expression::parse(const std::string& text, size_t begin, size_t end,
                              const std::vector<std::string>& formals,

@@ -111,7 +111,7 @@ Word parseWord(const std::string& text, const std::map<std::string, double>& con
   Word word;
   size_t end = text.size();
   for (size_t i = skipSpaces(text, 0, end); i < end; i = skipSpaces(text, i, end)) {
-    if (!isSymbol(text[i])) throw SyntaxError{i, "'" + std::string(1, text[i]) + "' is not a module symbol"};
+    if (!isSymbol(text[i])) throw SyntaxError{i, "'" + printable(text[i]) + "' is not a module symbol"};
     char symbol = text[i++];
     std::vector<double> values;
     if (i < end && text[i] == '(') {
@@ -158,7 +158,7 @@ Production parseProduction(const std::string& text, const std::map<std::string, 
     throw SyntaxError{i, "expected ':' (a condition) or '->' after the predecessor"};
   }
   for (i = skipSpaces(text, arrow + 2, end); i < end; i = skipSpaces(text, i, end)) {
-    if (!isSymbol(text[i])) throw SyntaxError{i, "'" + std::string(1, text[i]) + "' is not a module symbol"};
+    if (!isSymbol(text[i])) throw SyntaxError{i, "'" + printable(text[i]) + "' is not a module symbol"};
     Production::Out out;
     out.symbol = text[i++];
     if (i < end && text[i] == '(') {

@@ -65,7 +65,8 @@ double secondsSince(Clock::time_point start) {
 // A SyntaxError as one line: the key, the column and the text.
 [[noreturn]] void failSyntax(const Params& params, const std::string& key, const std::string& text,
                              const SyntaxError& e) {
-  params.fail(key, e.message + " at column " + std::to_string(e.offset + 1) + " of \"" + text + "\"");
+  params.fail(key,
+              e.message + " at column " + std::to_string(e.offset + 1) + " of \"" + printable(text) + "\"");
 }
 
 std::map<std::string, double> readConstants(const Params& params) {

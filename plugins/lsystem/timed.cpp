@@ -38,13 +38,14 @@ size_t parseLetter(const std::string& s, size_t i, TimedLetter& out) {
   if (i == start) throw SyntaxError{start, "expected a letter's name"};
   out.name = s.substr(start, i - start);
   i = skipSpaces(s, i);
-  if (i >= s.size() || s[i] != ',') throw SyntaxError{i, "expected ',' and the age of '" + out.name + "'"};
+  if (i >= s.size() || s[i] != ',')
+    throw SyntaxError{i, "expected ',' and the age of '" + printable(out.name) + "'"};
   i = skipSpaces(s, i + 1);
   const char* begin = s.c_str() + i;
   char* stop = nullptr;
   out.age = std::strtod(begin, &stop);
   if (stop == begin || !std::isfinite(out.age) || out.age < 0)
-    throw SyntaxError{i, "expected a finite age of at least 0 for '" + out.name + "'"};
+    throw SyntaxError{i, "expected a finite age of at least 0 for '" + printable(out.name) + "'"};
   i = skipSpaces(s, i + size_t(stop - begin));
   if (i >= s.size() || s[i] != ')') throw SyntaxError{i, "expected ')'"};
   return i + 1;
@@ -58,7 +59,7 @@ std::vector<TimedLetter> parseWordRange(const std::string& s, size_t i, size_t e
       i = parseLetter(s, i, letter);
       if (i > end) throw SyntaxError{end, "expected ')'"};
     } else if (s[i] == ')' || s[i] == ',') {
-      throw SyntaxError{i, "unexpected '" + std::string(1, s[i]) + "'"};
+      throw SyntaxError{i, "unexpected '" + printable(s[i]) + "'"};
     } else {
       letter.name = std::string(1, s[i++]);
     }
@@ -103,7 +104,8 @@ TimedSystem::TimedSystem(std::vector<TimedLetter> axiom, std::vector<TimedProduc
   for (TimedProduction& p : productions) {
     std::string letter = p.letter;
     if (!productions_.emplace(letter, std::move(p)).second)
-      throw Error("two productions for the letter '" + letter + "' (a tDOL-system is deterministic)");
+      throw Error("two productions for the letter '" + printable(letter) +
+                  "' (a tDOL-system is deterministic)");
   }
   // Every new letter must live for a positive time, or a derivation would divide for ever
   // at one instant.
@@ -111,14 +113,14 @@ TimedSystem::TimedSystem(std::vector<TimedLetter> axiom, std::vector<TimedProduc
     for (const TimedLetter& b : p.successor) {
       double beta = terminalAge(b.name);
       if (!(b.age < beta))
-        throw Error("the production of '" + name + "' gives '" + b.name + "' the initial age " +
-                    number(b.age) + ", not below its terminal age " + number(beta) +
+        throw Error("the production of '" + printable(name) + "' gives '" + printable(b.name) +
+                    "' the initial age " + number(b.age) + ", not below its terminal age " + number(beta) +
                     " (its lifetime must be positive)");
     }
   for (const TimedLetter& a : axiom_)
     if (a.age > terminalAge(a.name))
-      throw Error("the axiom's '" + a.name + "' is older (" + number(a.age) + ") than its terminal age " +
-                  number(terminalAge(a.name)));
+      throw Error("the axiom's '" + printable(a.name) + "' is older (" + number(a.age) +
+                  ") than its terminal age " + number(terminalAge(a.name)));
 }
 
 double TimedSystem::terminalAge(const std::string& letter) const {

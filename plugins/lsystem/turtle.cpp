@@ -1,6 +1,7 @@
 #include "plugins/lsystem/turtle.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <unordered_map>
 
@@ -60,6 +61,12 @@ bool sameModules(const Word& w, size_t a, size_t b, size_t n) {
       return false;
   }
   return true;
+}
+
+std::string number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", v);
+  return buffer;
 }
 
 std::string at(size_t i) {
@@ -126,10 +133,15 @@ class Interpreter {
       const Module& m = w_.modules[i];
       const double* a = w_.parametersOf(m);
       double angle = m.parameterCount ? a[0] : settings_.angle;
+      if (m.parameterCount && !std::isfinite(a[0]))
+        throw Error("'" + printable(m.symbol) + "' has the non-finite parameter " + number(a[0]) + at(i));
       switch (m.symbol) {
         case 'F':
         case 'f': {
           Vec3d next = s.p + s.h * (m.parameterCount ? a[0] : s.step);
+          // Embree takes floats: a plant must stay where they are finite, with room to spare.
+          if (!(std::abs(next.x) < 1e30 && std::abs(next.y) < 1e30 && std::abs(next.z) < 1e30))
+            throw Error("the turtle leaves the range of floats" + at(i));
           if (!leaves.empty()) {
             leaves.back().push_back(next);
             s.lastBranch = -1;
@@ -182,9 +194,12 @@ class Interpreter {
         }
         case '!':
           s.width = m.parameterCount ? a[0] : s.width * settings_.widthDecay;
+          if (!(s.width >= 0 && s.width < 1e30))
+            throw Error("a width must be at least 0, got " + number(s.width) + at(i));
           break;
         case '"':
           s.step = m.parameterCount ? a[0] : s.step * settings_.stepDecay;
+          if (!(std::abs(s.step) < 1e30)) throw Error("the step leaves the range of floats" + at(i));
           break;
         case '\'':
           ++s.color;

@@ -20,7 +20,7 @@
 //   - Timed.ZeroLifetimeIsRefused.
 //   - Turtle.EndPoints: F+F at 90 degrees, pitch, roll and turn around, against vectors
 //     worked by hand; widths, tapering and the colour index; a square leaf.
-//   - Turtle.UnbalancedBrackets: exact messages.
+//   - Turtle.UnbalancedBrackets: exact messages, and for numbers the turtle cannot draw with.
 //   - Turtle.InstancedEqualsFlat: Figure 1.25's plant with instancing and without has the
 //     same branches and leaves, point for point within 1e-5, and stores fewer.
 //   - FractalTree.Counts / TipPosition / InstancedEqualsFlat.
@@ -314,6 +314,10 @@ TEST_CASE("Turtle.UnbalancedBrackets") {
   CHECK(message("F[[F]") == "'[' is never closed (module 2)");
   CHECK(message("F}") == "'}' without '{' (module 2)");
   CHECK(message("F{f+f") == "'{' is never closed (a leaf needs its '}')");
+  // Numbers the turtle cannot draw with.
+  CHECK(message("F(6e29)F(6e29)") == "the turtle leaves the range of floats (module 2)");
+  CHECK(message("F!(-1)F") == "a width must be at least 0, got -1 (module 2)");
+  CHECK(message("F+(log(0))F") == "'+' has the non-finite parameter -inf (module 2)");
 }
 
 TEST_CASE("Turtle.InstancedEqualsFlat") {
