@@ -57,7 +57,8 @@ bool sameModules(const Word& w, size_t a, size_t b, size_t n) {
   for (size_t k = 0; k < n; ++k) {
     const Module &x = w.modules[a + k], &y = w.modules[b + k];
     if (x.symbol != y.symbol || x.parameterCount != y.parameterCount) return false;
-    if (std::memcmp(w.parametersOf(x), w.parametersOf(y), sizeof(double) * x.parameterCount) != 0)
+    // (memcmp of no bytes still wants real pointers: a word without parameters has none.)
+    if (x.parameterCount && std::memcmp(w.parametersOf(x), w.parametersOf(y), sizeof(double) * x.parameterCount) != 0)
       return false;
   }
   return true;
