@@ -27,7 +27,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 OVERRIDES = ["film.width=48", "film.height=36", "film.spp=2"]
 SCENES = sorted(p.stem for p in (ROOT / "scenes").glob("*.json"))
 # Scenes made after 8d76175 for what it could not render: they have no earlier image.
-NEWER = {"media", "hair", "fur", "beard", "cloud", "smoke", "fire", "fireworks", "cornell_radiosity", "room_radiosity"}
+NEWER = {"media", "hair", "fur", "beard", "cloud", "smoke", "fire", "fireworks", "cornell_radiosity", "room_radiosity",
+         "tree", "forest", "growth"}
 
 
 def image_hash(lancer, name):
