@@ -80,6 +80,20 @@ struct Builder {
   }
 };
 
+// The branches and leaf triangles of a sub-tree of `levels` levels: B(0) = 1,
+// B(k) = kept + replaced B(k - 1), and two triangles a last-level branch with leaves.
+uint64_t subtreePrimitives(const FractalTreeSettings& s, int levels) {
+  uint64_t replaced = 0, kept = 0;
+  for (const GeneratorBranch& g : s.generator) (g.replace ? replaced : kept) += 1;
+  uint64_t branches = 1, last = 1;
+  for (int k = 0; k < levels; ++k) {
+    branches = kept + replaced * branches;
+    last *= replaced;
+    if (branches > (uint64_t(1) << 40)) break;
+  }
+  return branches + (s.leafSize > 0 ? 2 * last : 0);
+}
+
 }  // namespace
 
 Transform generatorFrame(const GeneratorBranch& g) {
@@ -99,6 +113,10 @@ PlantGeometry buildFractalTree(const FractalTreeSettings& s) {
   // The sub-tree of depth/2 levels, in the unit frame, as one piece placed once per branch
   // of the level above it.
   int instanceLevels = s.instancing && s.depth >= 2 ? s.depth / 2 : 0;
+  while (instanceLevels > 0 && instanceLevels < s.depth &&
+         subtreePrimitives(s, instanceLevels) < s.minPrimitives)
+    ++instanceLevels;
+  if (instanceLevels >= s.depth) instanceLevels = 0;
   uint32_t instance = 0;
   if (instanceLevels > 0) {
     b.out.pieces.emplace_back();

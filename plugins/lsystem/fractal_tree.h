@@ -14,8 +14,9 @@
 // times the branch's length, half as wide (colour index 1; branches have 0).
 //
 // Every sub-tree of a level is a similar copy of every other: with instancing, the sub-tree
-// of depth depth/2 is one piece, placed once per branch of level depth - depth/2, so a
-// tree of g^n branches stores about 2 g^(n/2).
+// of k = depth/2 levels is one piece, placed once per branch of level depth - k, so a tree
+// of g^n branches stores about 2 g^(n/2). k grows while that piece would hold fewer than
+// minPrimitives branches and leaves; a tree too small for any k is drawn flat.
 #pragma once
 #include <vector>
 
@@ -35,6 +36,7 @@ struct FractalTreeSettings {
   double length = 1, radius = 0.05, taper = 1;
   double leafSize = 0;
   bool instancing = true;
+  uint64_t minPrimitives = 1024;  // the smallest piece worth placing (as for the turtle)
   uint64_t maxBranches = 20'000'000;
 };
 

@@ -24,7 +24,8 @@
 //                 symbol; another letter draws nothing.
 // Keys of the turtle:
 //   angle (22.5 degrees), step (1), width (0.1, a branch's diameter), width_decay (0.7,
-//   for '!'), step_decay (0.9, for '"'), instancing (true), instance_min_modules (48)
+//   for '!'), step_decay (0.9, for '"'), instancing (true), instance_min_primitives (1024:
+//   a repeated branch that draws fewer is drawn in place)
 //   colors        the colours of the attribute "color" by the turtle's colour index (')
 //   transform     any affine transform (the plant is traced in its own space)
 //
@@ -35,7 +36,7 @@
 //
 // Keys of a fractal tree (fractal_tree.h): generator (a list of {start, end, roll,
 // replace}), depth (5), length (1), radius (0.05), taper (1), leaf_size (0), instancing,
-// max_branches (20,000,000), colors (index 0 branches, 1 leaves), transform.
+// instance_min_primitives, max_branches (20,000,000), colors (index 0 branches, 1 leaves), transform.
 //
 // Each builds a PlantShape (plant_shape.h); its figures go to the report's notes.
 #include <chrono>
@@ -104,7 +105,7 @@ TurtleSettings readTurtle(const Params& params) {
   t.widthDecay = params.nonNegative("width_decay", 0.7);
   t.stepDecay = params.nonNegative("step_decay", 0.9);
   t.instancing = params.boolean("instancing", true);
-  t.minModules = size_t(params.integer("instance_min_modules", 48, 2));
+  t.minPrimitives = size_t(params.integer("instance_min_primitives", 1024, 1));
   return t;
 }
 
@@ -285,6 +286,7 @@ std::unique_ptr<Shape> makeTree(const Params& params, BuildContext& context) {
   s.taper = params.nonNegative("taper", 1.0);
   s.leafSize = params.nonNegative("leaf_size", 0.0);
   s.instancing = params.boolean("instancing", true);
+  s.minPrimitives = uint64_t(params.integer("instance_min_primitives", 1024, 1));
   s.maxBranches = uint64_t(params.integer("max_branches", 20'000'000, 1));
   std::vector<Params> generator = params.objects("generator");
   if (generator.empty()) params.fail("generator", "a fractal tree needs at least one generator branch");

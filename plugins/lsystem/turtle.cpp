@@ -58,7 +58,8 @@ bool sameModules(const Word& w, size_t a, size_t b, size_t n) {
     const Module &x = w.modules[a + k], &y = w.modules[b + k];
     if (x.symbol != y.symbol || x.parameterCount != y.parameterCount) return false;
     // (memcmp of no bytes still wants real pointers: a word without parameters has none.)
-    if (x.parameterCount && std::memcmp(w.parametersOf(x), w.parametersOf(y), sizeof(double) * x.parameterCount) != 0)
+    if (x.parameterCount &&
+        std::memcmp(w.parametersOf(x), w.parametersOf(y), sizeof(double) * x.parameterCount) != 0)
       return false;
   }
   return true;
@@ -257,7 +258,17 @@ class Interpreter {
       local.width = s.width;
       local.step = s.step;
       draw(i, j, piece, local, false);
+      // A small piece costs more in traversal (a ray that reaches a part starts a traversal
+      // of its own) than it saves in memory: drawn in place, here and at every occurrence.
+      const PlantPiece& built = out_.pieces.back();
+      if (built.branchCount() + built.leafCount() < settings_.minPrimitives) {
+        out_.pieces.pop_back();
+        pieces_[key] = {kTooSmall, i};
+        return false;
+      }
       pieces_[key] = {piece, i};
+    } else if (found->second.piece == kTooSmall) {
+      return false;
     } else {
       // A hash collision would place the wrong branch: compare the modules.
       if (!sameModules(w_, found->second.source, i, len)) return false;
@@ -285,6 +296,7 @@ class Interpreter {
   }
 
   static constexpr uint64_t kBase = 0x100000001b3ull;
+  static constexpr uint32_t kTooSmall = ~0u;
   const Word& w_;
   const TurtleSettings& settings_;
   PlantGeometry out_;

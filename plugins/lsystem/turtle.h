@@ -29,7 +29,9 @@
 // the new one, so a trunk narrows continuously from one '!' to the next.
 //
 // Instancing: a branch [...] that occurs at least twice with the same modules, width and
-// step and holds at least min_modules modules becomes a piece built once; every
+// step and draws at least minPrimitives branches and leaf triangles becomes a piece built
+// once (smaller pieces cost more render time, one traversal of their own for each ray that
+// reaches them, than they save memory: benchmarks/lsystem); every
 // occurrence is a part placed by the turtle's frame at its '[' with its colour offset.
 // Brackets restore the state, so what follows an instanced branch is drawn as without
 // instancing. A branch is not instanced when it holds '$' (it depends on the absolute
@@ -49,7 +51,8 @@ struct TurtleSettings {
   double widthDecay = 0.7;
   double stepDecay = 0.9;
   bool instancing = true;
-  size_t minModules = 48;
+  size_t minModules = 8;        // a shorter branch is not looked for
+  size_t minPrimitives = 1024;  // a smaller piece is drawn in place
 };
 
 struct TurtleStats {

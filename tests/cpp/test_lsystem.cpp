@@ -325,6 +325,7 @@ TEST_CASE("Turtle.InstancedEqualsFlat") {
   TurtleSettings t;
   t.step = 0.1;
   t.width = 0.03;
+  t.minPrimitives = 64;
   TurtleStats stats;
   PlantGeometry instanced = interpretWord(word, t, &stats);
   t.instancing = false;
@@ -337,6 +338,10 @@ TEST_CASE("Turtle.InstancedEqualsFlat") {
   CHECK(instanced.storedBranches() < flat.storedBranches());
   CHECK(largestDifference(flatBranches(instanced), flatBranches(flat)) < 1e-5f);
   CHECK(largestDifference(flatLeaves(instanced), flatLeaves(flat)) < 1e-5f);
+  // A repeated branch smaller than minPrimitives is drawn in place.
+  t.instancing = true;
+  t.minPrimitives = 1u << 20;
+  CHECK(interpretWord(word, t).parts.size() == 1);
 }
 
 TEST_CASE("FractalTree.Counts") {
@@ -396,6 +401,7 @@ TEST_CASE("FractalTree.InstancedEqualsFlat") {
                  {{0, 0.45, 0}, {0.05, 0.9, -0.25}, 250, true}};
   s.depth = 6;
   s.leafSize = 0.3;
+  s.minPrimitives = 0;
   PlantGeometry instanced = buildFractalTree(s);
   s.instancing = false;
   PlantGeometry flat = buildFractalTree(s);
@@ -404,4 +410,12 @@ TEST_CASE("FractalTree.InstancedEqualsFlat") {
   CHECK(instanced.storedBranches() < flat.storedBranches() / 4);
   CHECK(largestDifference(flatBranches(instanced), flatBranches(flat)) < 1e-5f);
   CHECK(largestDifference(flatLeaves(instanced), flatLeaves(flat)) < 1e-5f);
+  // The piece grows until it is worth placing: 3 levels hold 40 branches + 54 leaf
+  // triangles, 4 levels 121 + 162, 5 levels 364 + 486 (placed 3 times); 6 would be the
+  // whole tree, drawn flat.
+  s.instancing = true;
+  s.minPrimitives = 500;
+  CHECK(buildFractalTree(s).parts.size() == 1 + 3);
+  s.minPrimitives = 2000;
+  CHECK(buildFractalTree(s).parts.size() == 1);
 }
