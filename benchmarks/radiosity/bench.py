@@ -55,7 +55,6 @@ import copy
 import json
 import os
 import pathlib
-import resource
 import shutil
 import subprocess
 import sys
@@ -63,6 +62,9 @@ import tempfile
 import time
 
 import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+from machine_load import children_cpu, proc_busy_seconds  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -86,18 +88,6 @@ def read_rgb(path):
         sys.path.insert(0, str(build_dir() / "python"))
         import lancer
         return np.asarray(lancer.read_image(str(path), ["R", "G", "B"]), np.float64)
-
-
-def proc_busy_seconds():
-    """CPU seconds all processes of the machine have used (user, nice, system, irq, softirq, steal)."""
-    with open("/proc/stat") as f:
-        v = [int(x) for x in f.readline().split()[1:]]
-    return (v[0] + v[1] + v[2] + v[5] + v[6] + (v[7] if len(v) > 7 else 0)) / os.sysconf("SC_CLK_TCK")
-
-
-def children_cpu():
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
 
 
 def run_cli(scene, name, spp, work, timeout):

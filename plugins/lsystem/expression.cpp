@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "plugins/lsystem/text.h"
+
 namespace lancer::lsystem {
 
 class ExpressionParser {
@@ -196,7 +198,6 @@ Expression Expression::parse(const std::string& text, size_t begin, size_t end,
 }
 
 double Expression::evaluate(const double* actuals) const {
-  constexpr double kRadians = M_PI / 180;
   double small[32];
   std::vector<double> big;
   double* stack = small;

@@ -32,39 +32,45 @@ struct Builder {
   const FractalTreeSettings& s;
   std::vector<Transform> frames;  // of the generator's branches
   PlantGeometry out;
-  uint64_t drawn = 0;
+  uint64_t drawn = 0;             // branches of the flattened tree so far
+  uint64_t instanceBranches = 0;  // those a part of the instanced piece stands for
 
   // Draws the tree of `levels` levels whose initiator is placed by `frame` into piece;
   // at level `instanceAt` levels from the bottom, the branches become parts of `instance`
   // (when it is given).
   void grow(const Transform& frame, int levels, PlantPiece& piece, int instanceAt, uint32_t instance) {
     if (instance && levels == instanceAt) {
+      count(instanceBranches);
       out.parts.push_back({instance, frame, 0});
       return;
     }
     if (levels == 0) {
-      if (++drawn > s.maxBranches)
-        throw Error("the fractal tree has more than " + std::to_string(s.maxBranches) +
-                    " branches (lower 'depth', or raise 'max_branches')");
-      Vec3d a = frame.point(Vec3d(0, 0, 0)), b = frame.point(Vec3d(0, 1, 0));
-      double scale = length(b - a);
-      float r = float(s.radius / s.length * scale);
-      piece.addBranch(Vec3f(a), r, Vec3f(b), float(r * s.taper), 0);
+      drawBranch(frame, piece);
       if (s.leafSize > 0) addLeaf(frame, piece);
       return;
     }
     for (size_t k = 0; k < s.generator.size(); ++k) {
       Transform child = frame * frames[k];
-      if (s.generator[k].replace) {
+      if (s.generator[k].replace)
         grow(child, levels - 1, piece, instanceAt, instance);
-      } else {
-        if (++drawn > s.maxBranches)
-          throw Error("the fractal tree has more than " + std::to_string(s.maxBranches) + " branches");
-        Vec3d a = child.point(Vec3d(0, 0, 0)), b = child.point(Vec3d(0, 1, 0));
-        float r = float(s.radius / s.length * length(b - a));
-        piece.addBranch(Vec3f(a), r, Vec3f(b), float(r * s.taper), 0);
-      }
+      else
+        drawBranch(child, piece);
     }
+  }
+
+  void count(uint64_t branches) {
+    drawn += branches;
+    if (drawn > s.maxBranches)
+      throw Error("the fractal tree has more than " + std::to_string(s.maxBranches) +
+                  " branches (lower 'depth', or raise 'max_branches')");
+  }
+
+  // The unit branch placed by `frame`, as a cone whose radii scale with its length.
+  void drawBranch(const Transform& frame, PlantPiece& piece) {
+    count(1);
+    Vec3d a = frame.point(Vec3d(0, 0, 0)), b = frame.point(Vec3d(0, 1, 0));
+    float r = float(s.radius / s.length * length(b - a));
+    piece.addBranch(Vec3f(a), r, Vec3f(b), float(r * s.taper), 0);
   }
 
   // A rhombus beyond the branch's end, leafSize times the branch's length and half as
@@ -80,17 +86,22 @@ struct Builder {
   }
 };
 
-// The branches and leaf triangles of a sub-tree of `levels` levels: B(0) = 1,
-// B(k) = kept + replaced B(k - 1), and two triangles a last-level branch with leaves.
-uint64_t subtreePrimitives(const FractalTreeSettings& s, int levels) {
+// The branches of a sub-tree of `levels` levels, B(0) = 1, B(k) = kept + replaced B(k - 1),
+// and its last-level branches, replaced^levels (saturating: only compared with limits).
+void subtreeCounts(const FractalTreeSettings& s, int levels, uint64_t& branches, uint64_t& last) {
   uint64_t replaced = 0, kept = 0;
   for (const GeneratorBranch& g : s.generator) (g.replace ? replaced : kept) += 1;
-  uint64_t branches = 1, last = 1;
-  for (int k = 0; k < levels; ++k) {
+  branches = 1, last = 1;
+  for (int k = 0; k < levels && branches < (uint64_t(1) << 40); ++k) {
     branches = kept + replaced * branches;
     last *= replaced;
-    if (branches > (uint64_t(1) << 40)) break;
   }
+}
+
+// Its branches and leaf triangles (two a last-level branch with leaves).
+uint64_t subtreePrimitives(const FractalTreeSettings& s, int levels) {
+  uint64_t branches, last;
+  subtreeCounts(s, levels, branches, last);
   return branches + (s.leafSize > 0 ? 2 * last : 0);
 }
 
@@ -122,6 +133,8 @@ PlantGeometry buildFractalTree(const FractalTreeSettings& s) {
     b.out.pieces.emplace_back();
     instance = 1;
     b.grow(Transform(), instanceLevels, b.out.pieces[1], -1, 0);
+    b.instanceBranches = b.drawn;  // the piece counts once a part, not on its own
+    b.drawn = 0;
   }
   b.grow(trunk, s.depth, b.out.pieces[0], instanceLevels, instance);
   // The piece was drawn in the unit frame with radii relative to the trunk's length; its

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "plugins/lsystem/text.h"
 
 namespace lancer::lsystem {
 namespace {
@@ -11,11 +12,6 @@ namespace {
 bool isSymbol(char c) {
   unsigned char u = static_cast<unsigned char>(c);
   return u > ' ' && u < 127 && c != '(' && c != ')' && c != ',';
-}
-
-size_t skipSpaces(const std::string& s, size_t i, size_t end) {
-  while (i < end && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-  return i;
 }
 
 // The end of an argument: the next ',' or ')' at depth zero.
@@ -45,19 +41,14 @@ size_t splitArguments(const std::string& s, size_t i, size_t end,
   }
 }
 
-uint64_t mix(uint64_t x) {  // splitmix64's finaliser
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
 }  // namespace
 
 void Word::append(char symbol, const double* values, size_t count) {
   Module m;
   m.symbol = symbol;
   m.parameterCount = uint8_t(count);
+  if (count && parameters.size() + count > 0xffffffffull)
+    throw Error("a word of more than 2^32 parameters (lower 'iterations', or 'max_modules')");
   m.firstParameter = uint32_t(parameters.size());
   parameters.insert(parameters.end(), values, values + count);
   modules.push_back(m);
@@ -142,8 +133,7 @@ Production parseProduction(const std::string& text, const std::map<std::string, 
       size_t s = skipSpaces(text, b, e), t = e;
       while (t > s && std::isspace(static_cast<unsigned char>(text[t - 1]))) --t;
       std::string name = text.substr(s, t - s);
-      bool ok = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_');
-      for (char c : name) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+      bool ok = isName(name);
       if (!ok) throw SyntaxError{s, "a formal parameter must be a name"};
       for (const std::string& f : p.formals)
         if (f == name) throw SyntaxError{s, "parameter '" + name + "' is declared twice"};
@@ -181,23 +171,27 @@ const Production* LSystem::choose(const Word& word, const Module& m, int step, s
   const auto& candidates = bySymbol_[static_cast<unsigned char>(m.symbol)];
   if (candidates.empty()) return nullptr;
   const double* actuals = word.parametersOf(m);
-  const Production* matching[64];
+  // Two passes over the productions that match: their weights, then the draw.
+  auto matches = [&](const Production* p) {
+    return p->formals.size() == m.parameterCount && !(p->hasCondition && p->condition.evaluate(actuals) == 0);
+  };
   double weights = 0;
-  int n = 0;
+  const Production* last = nullptr;
   for (const Production* p : candidates) {
-    if (p->formals.size() != m.parameterCount) continue;
-    if (p->hasCondition && p->condition.evaluate(actuals) == 0) continue;
+    if (!matches(p)) continue;
     if (p->probability < 0) return p;  // deterministic: the first that matches
-    if (n < 64) matching[n++] = p, weights += p->probability;
+    weights += p->probability;
+    last = p;
   }
-  if (n == 0 || !(weights > 0)) return nullptr;
-  uint64_t h = mix(mix(mix(seed_) ^ uint64_t(step)) ^ uint64_t(index));
+  if (!last || !(weights > 0)) return nullptr;
+  uint64_t h = mix64(mix64(mix64(seed_) ^ uint64_t(step)) ^ uint64_t(index));
   double u = double(h >> 11) * 0x1.0p-53 * weights;
-  for (int k = 0; k < n; ++k) {
-    u -= matching[k]->probability;
-    if (u < 0) return matching[k];
+  for (const Production* p : candidates) {
+    if (p->probability < 0 || !matches(p)) continue;
+    u -= p->probability;
+    if (u < 0) return p;
   }
-  return matching[n - 1];
+  return last;
 }
 
 Word LSystem::rewrite(const Word& word, int step, const DerivationLimits& limits) const {

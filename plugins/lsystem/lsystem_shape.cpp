@@ -50,6 +50,7 @@
 #include "plugins/lsystem/fractal_tree.h"
 #include "plugins/lsystem/grammar.h"
 #include "plugins/lsystem/plant_shape.h"
+#include "plugins/lsystem/text.h"
 #include "plugins/lsystem/timed.h"
 #include "plugins/lsystem/turtle.h"
 
@@ -75,9 +76,9 @@ std::map<std::string, double> readConstants(const Params& params) {
   if (!params.has("constants")) return constants;
   Params table = params.object("constants");
   for (const std::string& name : table.keys()) {
-    bool ok = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_');
-    for (char c : name) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
-    if (!ok) table.fail(name, "a constant's name is letters, digits and '_', starting with a letter");
+    if (!isName(name))
+      table.fail("", "'" + printable(name) +
+                         "' is not a constant's name: letters, digits and '_', not starting with a digit");
     constants[name] = table.number(name);
   }
   table.finish();
@@ -156,10 +157,19 @@ std::unique_ptr<Shape> finishPlant(const Params& params, BuildContext& context, 
   for (const PlantPiece& p : plant.pieces)
     stored += p.branchPoints.size() * sizeof(CurveVertex) * 2 + p.leafPositions.size() * sizeof(Vec3f) * 2 +
               p.leafIndices.size() * sizeof(uint32_t) * 2;
+  stored += plant.parts.size() * (sizeof(PlantPart) + 2 * sizeof(Transform) + 64);  // the shape's copy
   context.reserveMemory(params, "", stored, what);
   if (plant.flattenedBranches() + plant.flattenedLeaves() == 0)
     params.fail("", what + " draws nothing (no F and no leaf)");
-  auto shape = std::make_unique<PlantShape>(std::move(plant), toWorld, std::move(colors), what);
+  std::unique_ptr<PlantShape> shape;
+  try {
+    shape = std::make_unique<PlantShape>(std::move(plant), toWorld, std::move(colors), what);
+  } catch (const Error& e) {
+    params.fail("", e.what());
+  }
+  // Nothing to see (branches of no width, no leaves), and nothing an area light could sample.
+  if (!(shape->area() > 0))
+    params.fail("", what + " has no surface: its branches have no width and it has no leaves");
   char figures[160];
   std::snprintf(figures, sizeof figures, "; generated in %.1f ms, Embree %.2f MiB built in %.1f ms",
                 generateSeconds * 1e3, double(shape->memoryBytes()) / (1 << 20), shape->buildSeconds() * 1e3);
@@ -207,13 +217,16 @@ std::unique_ptr<Shape> makeLSystem(const Params& params, BuildContext& context) 
     std::map<std::string, Production> drawing;
     if (timed.has("interpretation")) {
       Params table = timed.object("interpretation");
+      const std::string head = "X(age,terminal,time) -> ";
       for (const std::string& letter : table.keys()) {
-        std::string text = "X(age,terminal,time) -> " + normaliseTypography(table.string(letter));
+        std::string word = normaliseTypography(table.string(letter));
         try {
-          drawing[letter] = parseProduction(text, constants);
+          drawing[letter] = parseProduction(head + word, constants);
         } catch (const SyntaxError& e) {
-          failSyntax(table, letter, table.string(letter),
-                     SyntaxError{e.offset >= 24 ? e.offset - 24 : 0, e.message});
+          // The key as printable text in the message: a letter's name is any JSON string.
+          size_t column = e.offset >= head.size() ? e.offset - head.size() + 1 : 1;
+          table.fail("", "'" + printable(letter) + "': " + e.message + " at column " +
+                             std::to_string(column) + " of \"" + printable(word) + "\"");
         }
       }
       table.finish();
@@ -255,6 +268,8 @@ std::unique_ptr<Shape> makeLSystem(const Params& params, BuildContext& context) 
     }
     std::vector<Production> productions = readProductions(params, constants);
     iterations = params.integer("iterations", 0, 0);
+    if (iterations > 1000)
+      params.fail("iterations", "at most 1000 derivation steps, got " + std::to_string(iterations));
     uint64_t seed = uint64_t(params.integer("seed", 0, 0));
     try {
       word = LSystem(std::move(axiom), std::move(productions), seed).derive(iterations, limits);

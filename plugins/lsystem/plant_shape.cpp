@@ -77,7 +77,8 @@ PlantShape::PlantShape(PlantGeometry plant, const Transform& toWorld, std::vecto
       area *= scale * scale;
     else
       area *= std::pow(std::abs(xf.determinant()), 2.0 / 3.0);  // on average only
-    parts_.push_back({p.piece, InstanceTransform(xf), xf.isIdentity(), p.colorOffset, uint32_t(first), area});
+    parts_.push_back({p.piece, InstanceTransform(xf), xf.isIdentity(),
+                      p.toPlant.isIdentity() ? nullptr : &p.toPlant, p.colorOffset, uint32_t(first), area});
     first += piece.data->branchCount() + piece.data->leafCount();
     if (first > 0xffffffffull) throw Error("the plant has more than 2^32 primitives once flattened");
     partAreaCdf_.push_back(totalArea_ += area);
@@ -170,13 +171,13 @@ SurfaceHit PlantShape::pieceHit(const Piece& piece, uint32_t index, const Ray& r
   if (index < d.branchCount()) {
     const CurveVertex* cone = &d.branchPoints[2 * size_t(index)];
     // The normal of the sphere-swept cone at p: p minus the centre of the sphere that
-    // touches there, c(s) with s = (D.(p - P0) - r0 dr) / (D.D - dr^2), clamped to the
+    // touches there, c(s) with s = (D.(p - P0) + r0 dr) / (D.D - dr^2), clamped to the
     // segment (its end caps). curveSurfaceHit normalises it and turns it outwards.
     Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * double(hit.t);
     Vec3d p0(cone[0].p), axis = Vec3d(cone[1].p) - p0;
     double dr = double(cone[1].radius) - double(cone[0].radius);
     double denominator = dot(axis, axis) - dr * dr;
-    double s = denominator > 0 ? (dot(axis, p - p0) - double(cone[0].radius) * dr) / denominator : 0.5;
+    double s = denominator > 0 ? (dot(axis, p - p0) + double(cone[0].radius) * dr) / denominator : 0.5;
     s = std::clamp(s, 0.0, 1.0);
     RayHit curveHit = hit;
     curveHit.primId = index;
@@ -207,6 +208,8 @@ SurfaceHit PlantShape::surfaceHit(const Ray& ray, const RayHit& hit) const {
   const Piece& piece = *pieces_[part.piece];
   uint32_t index = bitsIndex(hit.ng.x);
   SurfaceHit s = pieceHit(piece, index, toPiece(part, ray), hit);
+  // objectP is the plant's own (solid textures): the same point flat or placed.
+  if (part.toPlant) s.objectP = part.toPlant->point(s.objectP);
   if (!part.identity) part.xf.hitToWorld(s);
   s.primId = part.firstPrimitive + index;
   return s;
@@ -229,13 +232,13 @@ SurfaceSample PlantShape::sampleArea(Vec2f u, float uPick) const {
     const CurveVertex &a = d.branchPoints[2 * k], &b = d.branchPoints[2 * k + 1];
     double r0 = a.radius, r1 = b.radius, dr = r1 - r0;
     double target = double(u.x) * (r0 + 0.5 * dr);
-    double s = std::abs(dr) > 1e-12 * (r0 + r1)
-                   ? (-r0 + std::sqrt(std::max(0.0, r0 * r0 + 2 * dr * target))) / dr
-                   : double(u.x);
+    // s solves r0 s + dr s^2 / 2 = target, in the form that needs no division by dr.
+    double root = r0 + std::sqrt(std::max(0.0, r0 * r0 + 2 * dr * target));
+    double s = root > 0 ? std::clamp(2 * target / root, 0.0, 1.0) : double(u.x);
     Vec3d p0(a.p), axis = Vec3d(b.p) - p0;
     double h = length(axis);
-    Vec3d w = axis / h,
-          x = std::abs(w.x) < 0.9 ? normalize(cross(w, Vec3d(1, 0, 0))) : normalize(cross(w, Vec3d(0, 1, 0)));
+    Vec3d w = h > 0 ? axis / h : Vec3d(0, 1, 0);
+    Vec3d x = std::abs(w.x) < 0.9 ? normalize(cross(w, Vec3d(1, 0, 0))) : normalize(cross(w, Vec3d(0, 1, 0)));
     Vec3d y = cross(w, x);
     double phi = 2 * M_PI * double(u.y);
     Vec3d radial = x * std::cos(phi) + y * std::sin(phi);

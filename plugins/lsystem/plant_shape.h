@@ -58,8 +58,9 @@ class PlantShape final : public Shape, public UserGeometry {
   struct Piece;
   struct Part {
     uint32_t piece;
-    InstanceTransform xf;
+    InstanceTransform xf;  // the piece's space to the world
     bool identity;
+    const Transform* toPlant;  // the piece's space to the plant's (objectP), plant_.parts' own
     uint32_t colorOffset;
     uint32_t firstPrimitive;  // in the flattened plant
     double area;

@@ -8,20 +8,10 @@
 
 #include "core/error.h"
 #include "plugins/lsystem/expression.h"
+#include "plugins/lsystem/text.h"
 
 namespace lancer::lsystem {
 namespace {
-
-size_t skipSpaces(const std::string& s, size_t i) {
-  while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-  return i;
-}
-
-std::string number(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", v);
-  return buffer;
-}
 
 bool isNameChar(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
@@ -29,7 +19,7 @@ bool isNameChar(char c) {
 
 // "(name, number)" at s[i] == '('; returns past ')'.
 size_t parseLetter(const std::string& s, size_t i, TimedLetter& out) {
-  size_t start = i = skipSpaces(s, i + 1);
+  size_t start = i = skipSpaces(s, i + 1, s.size());
   if (i < s.size() && !isNameChar(s[i]) && s[i] != ',' && s[i] != ')' &&
       !std::isspace(static_cast<unsigned char>(s[i])))
     ++i;  // a one-character letter that is a turtle symbol, "(F,0)"
@@ -37,23 +27,23 @@ size_t parseLetter(const std::string& s, size_t i, TimedLetter& out) {
     while (i < s.size() && isNameChar(s[i])) ++i;
   if (i == start) throw SyntaxError{start, "expected a letter's name"};
   out.name = s.substr(start, i - start);
-  i = skipSpaces(s, i);
+  i = skipSpaces(s, i, s.size());
   if (i >= s.size() || s[i] != ',')
     throw SyntaxError{i, "expected ',' and the age of '" + printable(out.name) + "'"};
-  i = skipSpaces(s, i + 1);
+  i = skipSpaces(s, i + 1, s.size());
   const char* begin = s.c_str() + i;
   char* stop = nullptr;
   out.age = std::strtod(begin, &stop);
   if (stop == begin || !std::isfinite(out.age) || out.age < 0)
     throw SyntaxError{i, "expected a finite age of at least 0 for '" + printable(out.name) + "'"};
-  i = skipSpaces(s, i + size_t(stop - begin));
+  i = skipSpaces(s, i + size_t(stop - begin), s.size());
   if (i >= s.size() || s[i] != ')') throw SyntaxError{i, "expected ')'"};
   return i + 1;
 }
 
 std::vector<TimedLetter> parseWordRange(const std::string& s, size_t i, size_t end) {
   std::vector<TimedLetter> word;
-  for (i = skipSpaces(s, i); i < end; i = skipSpaces(s, i)) {
+  for (i = skipSpaces(s, i, s.size()); i < end; i = skipSpaces(s, i, s.size())) {
     TimedLetter letter;
     if (s[i] == '(') {
       i = parseLetter(s, i, letter);
@@ -77,10 +67,10 @@ std::vector<TimedLetter> parseTimedWord(const std::string& text) {
 TimedProduction parseTimedProduction(const std::string& text) {
   size_t arrow = text.find("->");
   if (arrow == std::string::npos) throw SyntaxError{0, "expected '(letter, terminal age) -> successor'"};
-  size_t i = skipSpaces(text, 0);
+  size_t i = skipSpaces(text, 0, text.size());
   if (i >= arrow || text[i] != '(') throw SyntaxError{i, "expected '(letter, terminal age)'"};
   TimedLetter head;
-  i = skipSpaces(text, parseLetter(text, i, head));
+  i = skipSpaces(text, parseLetter(text, i, head), text.size());
   if (i != arrow) throw SyntaxError{i, "expected '->'"};
   TimedProduction p;
   p.letter = head.name;
@@ -114,13 +104,13 @@ TimedSystem::TimedSystem(std::vector<TimedLetter> axiom, std::vector<TimedProduc
       double beta = terminalAge(b.name);
       if (!(b.age < beta))
         throw Error("the production of '" + printable(name) + "' gives '" + printable(b.name) +
-                    "' the initial age " + number(b.age) + ", not below its terminal age " + number(beta) +
-                    " (its lifetime must be positive)");
+                    "' the initial age " + formatNumber(b.age) + ", not below its terminal age " +
+                    formatNumber(beta) + " (its lifetime must be positive)");
     }
   for (const TimedLetter& a : axiom_)
     if (a.age > terminalAge(a.name))
-      throw Error("the axiom's '" + printable(a.name) + "' is older (" + number(a.age) +
-                  ") than its terminal age " + number(terminalAge(a.name)));
+      throw Error("the axiom's '" + printable(a.name) + "' is older (" + formatNumber(a.age) +
+                  ") than its terminal age " + formatNumber(terminalAge(a.name)));
 }
 
 double TimedSystem::terminalAge(const std::string& letter) const {
@@ -139,6 +129,7 @@ std::vector<TimedLetter> TimedSystem::derive(double t, size_t maxLetters) const 
     double age, time;
   };
   std::vector<Pending> stack;
+  size_t divisions = 0;
   for (size_t i = axiom_.size(); i-- > 0;) stack.push_back({&axiom_[i], axiom_[i].age, t});
   while (!stack.empty()) {
     Pending p = stack.back();
@@ -148,11 +139,20 @@ std::vector<TimedLetter> TimedSystem::derive(double t, size_t maxLetters) const 
       out.push_back({p.letter->name, p.age + p.time});  // axiom 2
       if (out.size() > maxLetters)
         throw Error("the tDOL-system has more than " + std::to_string(maxLetters) + " letters at time " +
-                    number(t) + " (lower 'time', or raise 'max_modules')");
+                    formatNumber(t) + " (lower 'time', or raise 'max_modules')");
       continue;
     }
     const TimedProduction& q = production->second;
     double left = p.time - (q.terminalAge - p.age);  // axiom 3
+    // Lifetimes are positive, so time runs out; but a lifetime below the rounding of the
+    // time left would divide for ever at one instant, and a tiny one for very long. (An
+    // axiom letter at its terminal age divides at once: its successors then take time.)
+    if (q.terminalAge > p.age && !(left < p.time))
+      throw Error("'" + printable(p.letter->name) + "' lives too short a time (" +
+                  formatNumber(q.terminalAge - p.age) + ") to be seen at time " + formatNumber(t));
+    if (++divisions > 4 * maxLetters)
+      throw Error("the tDOL-system divides more than " + std::to_string(4 * maxLetters) + " times by time " +
+                  formatNumber(t) + " (lower 'time', or lengthen the lifetimes)");
     for (size_t i = q.successor.size(); i-- > 0;)
       stack.push_back({&q.successor[i], q.successor[i].age, left});
     if (stack.size() > maxLetters)

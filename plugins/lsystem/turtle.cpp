@@ -6,11 +6,10 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "plugins/lsystem/text.h"
 
 namespace lancer::lsystem {
 namespace {
-
-constexpr double kRadians = M_PI / 180;
 
 struct State {
   Vec3d p{0, 0, 0}, h{0, 1, 0}, l{-1, 0, 0}, u{0, 0, 1};
@@ -34,21 +33,13 @@ Transform frameOf(const State& s) {
       {-s.l.x, s.h.x, s.u.x, s.p.x, -s.l.y, s.h.y, s.u.y, s.p.y, -s.l.z, s.h.z, s.u.z, s.p.z, 0, 0, 0, 1});
 }
 
-uint64_t mix(uint64_t x) {
-  x ^= x >> 33;
-  x *= 0xff51afd7ed558ccdull;
-  x ^= x >> 33;
-  x *= 0xc4ceb9fe1a85ec53ull;
-  return x ^ (x >> 33);
-}
-
 uint64_t moduleHash(const Word& w, const Module& m) {
-  uint64_t h = mix(uint64_t(static_cast<unsigned char>(m.symbol)) | uint64_t(m.parameterCount) << 8);
+  uint64_t h = mix64(uint64_t(static_cast<unsigned char>(m.symbol)) | uint64_t(m.parameterCount) << 8);
   for (int k = 0; k < m.parameterCount; ++k) {
     uint64_t bits;
     double v = w.parametersOf(m)[k];
     std::memcpy(&bits, &v, sizeof bits);
-    h = mix(h ^ bits);
+    h = mix64(h ^ bits);
   }
   return h;
 }
@@ -63,12 +54,6 @@ bool sameModules(const Word& w, size_t a, size_t b, size_t n) {
       return false;
   }
   return true;
-}
-
-std::string number(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", v);
-  return buffer;
 }
 
 std::string at(size_t i) {
@@ -119,7 +104,7 @@ class Interpreter {
       if (len < settings_.minModules || dollars[j] != dollars[i] ||
           opens[j] - opens[i] != closes[j] - closes[i])
         continue;
-      ++occurrences_[rangeHash(i, j) ^ mix(len)];
+      ++occurrences_[rangeHash(i, j) ^ mix64(len)];
     }
   }
   uint64_t rangeHash(size_t i, size_t j) const { return prefix_[j] - prefix_[i] * power_[j - i]; }
@@ -136,7 +121,8 @@ class Interpreter {
       const double* a = w_.parametersOf(m);
       double angle = m.parameterCount ? a[0] : settings_.angle;
       if (m.parameterCount && !std::isfinite(a[0]))
-        throw Error("'" + printable(m.symbol) + "' has the non-finite parameter " + number(a[0]) + at(i));
+        throw Error("'" + printable(m.symbol) + "' has the non-finite parameter " + formatNumber(a[0]) +
+                    at(i));
       switch (m.symbol) {
         case 'F':
         case 'f': {
@@ -147,6 +133,9 @@ class Interpreter {
           if (!leaves.empty()) {
             leaves.back().push_back(next);
             s.lastBranch = -1;
+          } else if (m.symbol == 'F' && Vec3f(next) == Vec3f(s.p)) {
+            // A move too short for floats draws nothing: a branch needs a length (its axis
+            // is its frame).
           } else if (m.symbol == 'F') {
             float r = float(0.5 * s.width);
             if (s.lastBranch >= 0) piece().branchPoints[2 * size_t(s.lastBranch) + 1].radius = r;
@@ -197,7 +186,7 @@ class Interpreter {
         case '!':
           s.width = m.parameterCount ? a[0] : s.width * settings_.widthDecay;
           if (!(s.width >= 0 && s.width < 1e30))
-            throw Error("a width must be at least 0, got " + number(s.width) + at(i));
+            throw Error("a width must be at least 0, got " + formatNumber(s.width) + at(i));
           break;
         case '"':
           s.step = m.parameterCount ? a[0] : s.step * settings_.stepDecay;
@@ -224,6 +213,7 @@ class Interpreter {
             break;
           }
           stack.push_back(s);
+          s.lastBranch = -1;  // a lateral branch starts an axis of its own: it tapers nothing
           break;
         }
         case ']':
@@ -242,13 +232,13 @@ class Interpreter {
   bool tryInstance(size_t i, const State& s) {
     size_t j = match_[i] + 1, len = j - i;
     if (len < settings_.minModules) return false;
-    uint64_t h = rangeHash(i, j) ^ mix(len);
+    uint64_t h = rangeHash(i, j) ^ mix64(len);
     auto count = occurrences_.find(h);
     if (count == occurrences_.end() || count->second < 2) return false;
     uint64_t widthBits, stepBits;
     std::memcpy(&widthBits, &s.width, 8);
     std::memcpy(&stepBits, &s.step, 8);
-    uint64_t key = mix(mix(h ^ widthBits) ^ stepBits);
+    uint64_t key = mix64(mix64(h ^ widthBits) ^ stepBits);
     auto found = pieces_.find(key);
     uint32_t piece;
     if (found == pieces_.end()) {

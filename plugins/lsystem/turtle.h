@@ -26,7 +26,8 @@
 //
 // Branches taper: when F continues an axis (its start is the end of the branch drawn last
 // on the same axis, nothing between them but turns), that branch's end takes the radius of
-// the new one, so a trunk narrows continuously from one '!' to the next.
+// the new one, so a trunk narrows continuously from one '!' to the next. '[' starts an axis
+// of its own: a lateral branch leaves its parent's end alone. F(0) draws nothing.
 //
 // Instancing: a branch [...] that occurs at least twice with the same modules, width and
 // step and draws at least minPrimitives branches and leaf triangles becomes a piece built

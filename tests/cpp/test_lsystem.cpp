@@ -32,6 +32,7 @@
 #include "core/error.h"
 #include "plugins/lsystem/fractal_tree.h"
 #include "plugins/lsystem/grammar.h"
+#include "plugins/lsystem/plant_shape.h"
 #include "plugins/lsystem/timed.h"
 #include "plugins/lsystem/turtle.h"
 
@@ -54,8 +55,8 @@ const std::vector<std::string> kFigure125 = {"A -> [&FL!A]/////’[&FL!A]///////
                                              "S -> FL", "L -> [’’’∧∧{-f+f+f-|-f+f+f}]"};
 
 // Every branch (both ends, both radii) and leaf triangle of a plant, with parts applied.
-std::vector<std::array<float, 8>> flatBranches(const PlantGeometry& g) {
-  std::vector<std::array<float, 8>> out;
+std::vector<std::array<float, 9>> flatBranches(const PlantGeometry& g) {
+  std::vector<std::array<float, 9>> out;
   for (const PlantPart& part : g.parts) {
     const PlantPiece& p = g.pieces[part.piece];
     double scale = 1;
@@ -64,6 +65,7 @@ std::vector<std::array<float, 8>> flatBranches(const PlantGeometry& g) {
       Vec3f a = part.toPlant.point(p.branchPoints[2 * k].p),
             b = part.toPlant.point(p.branchPoints[2 * k + 1].p);
       out.push_back({a.x, a.y, a.z, b.x, b.y, b.z, float(p.branchPoints[2 * k].radius * scale),
+                     float(p.branchPoints[2 * k + 1].radius * scale),
                      float(p.branchColor[k] + part.colorOffset)});
     }
   }
@@ -228,6 +230,30 @@ TEST_CASE("Timed.SeedExample") {
         "([,3)(+,3)(b,2)(],3)");
 }
 
+TEST_CASE("Timed.LifetimesBelowTheTimesRoundingAreRefused") {
+  // (a,1) -> (a,0) divides once a unit of time: at t = 1e17, t - 1 rounds back to t.
+  TimedSystem ticking(parseTimedWord("(a,0)"), {parseTimedProduction("(a,1) -> (a,0)")});
+  CHECK(timedWordString(ticking.derive(2.5)) == "(a,0.5)");
+  try {
+    ticking.derive(1e17);
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()) == "'a' lives too short a time (1) to be seen at time 1e+17");
+  }
+  // A tiny lifetime: the divisions, not the letters, reach the limit.
+  TimedSystem fast(parseTimedWord("(a,0)"), {parseTimedProduction("(a,1e-6) -> (a,0)")});
+  try {
+    fast.derive(1, 1000);
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()) ==
+          "the tDOL-system divides more than 4000 times by time 1 (lower 'time', or lengthen the lifetimes)");
+  }
+  // An axiom letter at its terminal age divides at once.
+  TimedSystem ripe(parseTimedWord("(a,1)"), {parseTimedProduction("(a,1) -> (b,0)")});
+  CHECK(timedWordString(ripe.derive(0.5)) == "(b,0.5)");
+}
+
 TEST_CASE("Timed.ZeroLifetimeIsRefused") {
   try {
     TimedSystem(parseTimedWord("(a,0)"), {parseTimedProduction("(a,1) -> (a,1)")});
@@ -282,6 +308,11 @@ TEST_CASE("Turtle.EndPoints") {
   CHECK(w.branchPoints[3].radius == Approx(0.2));  // tapered to the fourth, the same axis
   CHECK(w.branchPoints[5].radius == Approx(0.2));  // the lateral branch does not taper its parent
   CHECK(w.branchPoints[7].radius == Approx(0.2));
+  // The first branch of a lateral axis leaves its parent's end alone.
+  PlantPiece lateral = build("F[!(0.4)+F]");
+  CHECK(lateral.branchPoints[1].radius == Approx(0.1));
+  // F(0) draws nothing.
+  CHECK(build("F(0)F").branchCount() == 1);
   // Colours, and a leaf: the unit square as two triangles.
   PlantPiece c = build("F'F''{f+f+f}");
   CHECK(c.branchColor == std::vector<uint32_t>{0, 1});
@@ -342,6 +373,51 @@ TEST_CASE("Turtle.InstancedEqualsFlat") {
   t.instancing = true;
   t.minPrimitives = 1u << 20;
   CHECK(interpretWord(word, t).parts.size() == 1);
+}
+
+TEST_CASE("PlantShape.TaperedConeNormal") {
+  // A cone from radius 0.5 at the origin to 0 at (0, 1, 0): its side leans by
+  // asin(0.5 / 1) = 30 degrees towards the tip, so a ray along -x meets a surface whose
+  // normal is (cos 30, sin 30, 0). Control: the other sign of the tilt is 60 degrees off.
+  PlantGeometry plant;
+  plant.pieces[0].addBranch({0, 0, 0}, 0.5f, {0, 1, 0}, 0.0f, 0);
+  PlantShape shape(std::move(plant), Transform(), {}, "cone");
+  EmbreeScene scene;
+  shape.attach(scene, ~0u);
+  scene.commit();
+  Ray ray;
+  ray.origin = {2, 0.25f, 0};
+  ray.direction = {-1, 0, 0};
+  ray.tMax = 1e30f;
+  RayHit hit;
+  REQUIRE(scene.intersect(ray, hit));
+  SurfaceHit s = shape.surfaceHit(ray, hit);
+  CHECK(s.ng.x == Approx(std::cos(M_PI / 6)).margin(1e-3));
+  CHECK(s.ng.y == Approx(0.5).margin(1e-3));
+  CHECK(std::abs(s.ng.z) < 1e-3);
+  // The hit: the sphere of the base (s = 0, radius 0.5) touches the side at
+  // 0.5 (cos 30, sin 30), which is at the ray's height 0.25.
+  CHECK(s.p.x == Approx(0.5 * std::cos(M_PI / 6)).margin(1e-3));
+  // The part's transform and objectP: a part moved by (3, 0, 0) hits at x + 3 with the
+  // same normal, and objectP is in the plant's space.
+  PlantGeometry moved;
+  moved.pieces.emplace_back();
+  moved.pieces[1].addBranch({0, 0, 0}, 0.5f, {0, 1, 0}, 0.0f, 0);
+  moved.parts.push_back({1, Transform::translate({3, 0, 0}), 0});
+  moved.pieces[0].addBranch({-5, 0, 0}, 0.1f, {-5, 1, 0}, 0.1f, 0);
+  PlantShape placed(std::move(moved), Transform::translate({0, 0, 10}), {}, "placed cone");
+  EmbreeScene scene2;
+  placed.attach(scene2, ~0u);
+  scene2.commit();
+  ray.origin = {5, 0.25f, 10};
+  RayHit hit2;
+  REQUIRE(scene2.intersect(ray, hit2));
+  SurfaceHit s2 = placed.surfaceHit(ray, hit2);
+  CHECK(s2.p.x == Approx(s.p.x + 3).margin(1e-5));
+  CHECK(s2.p.z == Approx(10).margin(1e-5));
+  CHECK(s2.objectP.x == Approx(s.p.x + 3).margin(1e-5));
+  CHECK(std::abs(s2.objectP.z) < 1e-5);
+  CHECK(s2.ng.x == Approx(s.ng.x).margin(1e-5));
 }
 
 TEST_CASE("FractalTree.Counts") {

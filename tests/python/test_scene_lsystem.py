@@ -11,14 +11,11 @@ their R, G, B. Regenerate them, after a change meant to alter the images, with
 
 Derivations and turtle are deterministic (stochastic draws are hashes of the seed), so the
 same build reproduces each image bit for bit; the tolerances are room for other compilers
-and CPUs. They were measured as the difference that rounding alone makes: the same plants
-with more of their branches placed as parts (instance_min_primitives=1), whose rays then
-run in other coordinates. The tree moves by RMSE 7.5e-4 at 4 spp (flat against instanced),
-the growth by 1e-8; the forest's thousands of leaves, a pixel or less wide, let paths part
-ways at their edges: RMSE 1.8e-3 at 16 spp (4.4e-3 at 4 spp), hence its 16 spp and its
-tolerance. Each scene has a control, a small change of one parameter that must fall outside
-the tolerance (the figures in comments; the oak's width decay 0.68 -> 0.64 moves the forest
-by only 3.9e-3, too close to its rounding to serve).
+and CPUs, at least four times the difference that rounding alone makes, measured as the same plants
+with more of their branches placed as parts (instance_min_primitives=1), whose rays then run
+in other coordinates: RMSE 4.1e-4 for the tree (flat against instanced), 4.7e-4 for the
+forest, 4e-9 for the growth. Each scene has a control, a small change of one parameter that
+must fall outside the tolerance (the figures in comments).
 """
 import numpy as np
 import pytest
@@ -28,12 +25,12 @@ from render_helpers import REPO, render
 
 # name: (scene, settings, spp, rmse tolerance, control settings)
 CASES = {
-    "tree": ("tree.json", ["film.width=80", "film.height=80"], 4, 4e-3,
+    "tree": ("tree.json", ["film.width=80", "film.height=80"], 4, 2e-3,
              # the branching angle 22.5 -> 24 degrees: RMSE 0.12
              ["objects[1].angle=24"]),
-    "forest": ("forest.json", ["film.width=96", "film.height=54"], 16, 3.5e-3,
-               # the sun turned by 3 degrees (its direction's z -0.35 -> -0.3): RMSE 0.018
-               ["lights[1].direction=[-0.5, -0.8, -0.3]"]),
+    "forest": ("forest.json", ["film.width=96", "film.height=54"], 4, 2e-3,
+               # the oak's width decay 0.68 -> 0.64: RMSE 7.9e-3
+               ["prototypes.oak[0].width_decay=0.64"]),
     "growth": ("growth.json", ["film.width=64", "film.height=64", "frame=16"], 4, 4e-3,
                # one frame later (the time 4 -> 4.25): RMSE 0.029
                ["frame=17"]),
