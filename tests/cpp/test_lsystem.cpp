@@ -17,12 +17,17 @@
 //   - Timed.SeedExample: (a_r,0) with lifetimes 1 at t = 0.5, 1, 2, 2.75 and 3.5; at
 //     t = 1 the letter is at its terminal age and has not divided (the "<=" reading; "<"
 //     would give (a_l,0)(b_r,0)); the count at integer times is Fibonacci.
+//   - Timed.LifetimesBelowTheTimesRoundingAreRefused: (a,1) -> (a,0) at t = 1e17, and
+//     divisions past four times the letter limit; an axiom letter at its terminal age.
 //   - Timed.ZeroLifetimeIsRefused.
 //   - Turtle.EndPoints: F+F at 90 degrees, pitch, roll and turn around, against vectors
 //     worked by hand; widths, tapering and the colour index; a square leaf.
 //   - Turtle.UnbalancedBrackets: exact messages, and for numbers the turtle cannot draw with.
 //   - Turtle.InstancedEqualsFlat: Figure 1.25's plant with instancing and without has the
 //     same branches and leaves, point for point within 1e-5, and stores fewer.
+//   - PlantShape.TaperedConeNormal: a cone of radii 0.5 and 0 over a unit length leans by
+//     30 degrees; its hit and normal through Embree and the shape, and through a part's
+//     transform (objectP in the plant's space).
 //   - FractalTree.Counts / TipPosition / InstancedEqualsFlat.
 #include <algorithm>
 #include <array>
