@@ -184,7 +184,7 @@ const Production* LSystem::choose(const Word& word, const Module& m, int step, s
     last = p;
   }
   if (!last || !(weights > 0)) return nullptr;
-  uint64_t h = mix64(mix64(mix64(seed_) ^ uint64_t(step)) ^ uint64_t(index));
+  uint64_t h = hashStep(hashStep(hashStep(seed_) ^ uint64_t(step)) ^ uint64_t(index));
   double u = double(h >> 11) * 0x1.0p-53 * weights;
   for (const Production* p : candidates) {
     if (p->probability < 0 || !matches(p)) continue;

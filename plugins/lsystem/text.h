@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <string>
 
+#include "core/sampling/sample_stream.h"
+
 namespace lancer::lsystem {
 
 constexpr double kRadians = M_PI / 180;
@@ -31,12 +33,10 @@ inline std::string formatNumber(double v) {
   return buffer;
 }
 
-// splitmix64's finaliser: the stochastic draws and the branch hashes.
-inline uint64_t mix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
+// The stochastic draws' and the branch hashes' mixer: core's SplitMix64 finaliser after
+// the generator's increment (so that 0 does not map to 0).
+inline uint64_t hashStep(uint64_t x) {
+  return ::lancer::mix64(x + 0x9e3779b97f4a7c15ull);
 }
 
 }  // namespace lancer::lsystem

@@ -34,12 +34,12 @@ Transform frameOf(const State& s) {
 }
 
 uint64_t moduleHash(const Word& w, const Module& m) {
-  uint64_t h = mix64(uint64_t(static_cast<unsigned char>(m.symbol)) | uint64_t(m.parameterCount) << 8);
+  uint64_t h = hashStep(uint64_t(static_cast<unsigned char>(m.symbol)) | uint64_t(m.parameterCount) << 8);
   for (int k = 0; k < m.parameterCount; ++k) {
     uint64_t bits;
     double v = w.parametersOf(m)[k];
     std::memcpy(&bits, &v, sizeof bits);
-    h = mix64(h ^ bits);
+    h = hashStep(h ^ bits);
   }
   return h;
 }
@@ -104,7 +104,7 @@ class Interpreter {
       if (len < settings_.minModules || dollars[j] != dollars[i] ||
           opens[j] - opens[i] != closes[j] - closes[i])
         continue;
-      ++occurrences_[rangeHash(i, j) ^ mix64(len)];
+      ++occurrences_[rangeHash(i, j) ^ hashStep(len)];
     }
   }
   uint64_t rangeHash(size_t i, size_t j) const { return prefix_[j] - prefix_[i] * power_[j - i]; }
@@ -232,13 +232,13 @@ class Interpreter {
   bool tryInstance(size_t i, const State& s) {
     size_t j = match_[i] + 1, len = j - i;
     if (len < settings_.minModules) return false;
-    uint64_t h = rangeHash(i, j) ^ mix64(len);
+    uint64_t h = rangeHash(i, j) ^ hashStep(len);
     auto count = occurrences_.find(h);
     if (count == occurrences_.end() || count->second < 2) return false;
     uint64_t widthBits, stepBits;
     std::memcpy(&widthBits, &s.width, 8);
     std::memcpy(&stepBits, &s.step, 8);
-    uint64_t key = mix64(mix64(h ^ widthBits) ^ stepBits);
+    uint64_t key = hashStep(hashStep(h ^ widthBits) ^ stepBits);
     auto found = pieces_.find(key);
     uint32_t piece;
     if (found == pieces_.end()) {
