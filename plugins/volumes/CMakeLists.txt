@@ -5,7 +5,7 @@ find_package(OpenVDB REQUIRED)
 
 # The grid code, shared by the plugin, the tests and the fuzz target; registrations stay
 # in the plugin's own files.
-add_library(lancer_volumes STATIC grid_medium.cpp majorant_grid.cpp blackbody.cpp vdb_file.cpp
+add_library(lancer_volumes STATIC grid_medium.cpp majorant_grid.cpp blackbody.cpp vdb_file.cpp vdb_structure.cpp
             particle_system.cpp particle_points.cpp particle_grids.cpp)
 set_target_properties(lancer_volumes PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(lancer_volumes PUBLIC lancer_core OpenVDB::openvdb TBB::tbb)

@@ -10,6 +10,7 @@
 #include <streambuf>
 
 #include "core/error.h"
+#include "plugins/volumes/vdb_structure.h"
 
 namespace lancer {
 
@@ -103,6 +104,10 @@ std::vector<openvdb::FloatGrid::Ptr> readVdbGrids(const std::string& bytes, cons
   int64_t magic = 0;
   if (bytes.size() >= sizeof magic) std::memcpy(&magic, bytes.data(), sizeof magic);
   if (magic != kMagic) throw Error(displayName + ": not an OpenVDB file (no 'VDB' magic number)");
+  // Before OpenVDB allocates the lengths the file states (vdb_structure.h).
+  std::string structure = vdbStructureProblem(bytes);
+  if (!structure.empty())
+    throw Error(displayName + ": the OpenVDB file is truncated or corrupt: " + structure);
 
   openvdb::GridPtrVecPtr grids;
   auto buffer = std::make_unique<PaddedBuffer>(bytes);

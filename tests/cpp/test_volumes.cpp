@@ -381,9 +381,15 @@ TEST_CASE("VdbFile.ReadsGridsAndRefusesBadOnes") {
   CHECK(errorOf(bytes, "velocity") == "t.vdb: grid 'velocity' is of type 'vec3s', expected float");
   CHECK(errorOf("not a vdb file", "density") == "t.vdb: not an OpenVDB file (no 'VDB' magic number)");
   // OpenVDB reads on past a truncated file's end; lancer's stream hands it zeros there and
-  // says so, wherever the cut (the same message every run, valgrind-clean).
-  for (size_t cut : {size_t(9), size_t(100), bytes.size() / 2, bytes.size() - 1})
-    CHECK(errorOf(bytes.substr(0, cut), "density") == "t.vdb: the OpenVDB file is truncated");
+  // says so, wherever the cut (the same message every run, valgrind-clean). A cut that the
+  // structure walk sees (vdb_structure.h: the header, a length past the end) says where.
+  CHECK(errorOf(bytes.substr(0, 9), "density") ==
+        "t.vdb: the OpenVDB file is truncated or corrupt: the header: the file ends inside it");
+  for (size_t cut : {size_t(100), bytes.size() / 2, bytes.size() - 1}) {
+    std::string message = errorOf(bytes.substr(0, cut), "density");
+    CHECK(message.rfind("t.vdb: the OpenVDB file is truncated", 0) == 0);
+    CHECK(errorOf(bytes.substr(0, cut), "density") == message);
+  }
 
   auto stretched = makeGrid(0.1);
   stretched->setTransform(openvdb::math::Transform::createLinearTransform(
