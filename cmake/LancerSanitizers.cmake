@@ -36,6 +36,10 @@ if(LANCER_SANITIZE)
     # float-cast-overflow (a float beyond an integer's range, converted) is not part of
     # gcc's "undefined" group but is undefined behaviour all the same.
     add_compile_options(-fno-sanitize-recover=undefined)
+    # Third-party header code that UBSan may not instrument, each entry with its reason.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+      add_compile_options(-fsanitize-ignorelist=${CMAKE_SOURCE_DIR}/tests/sanitizers/ubsan_ignorelist.txt)
+    endif()
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       add_compile_options(-fsanitize=float-cast-overflow -fno-sanitize-recover=float-cast-overflow)
       add_link_options(-fsanitize=float-cast-overflow)
