@@ -221,7 +221,16 @@ Word LSystem::rewrite(const Word& word, int step, const DerivationLimits& limits
 
 Word LSystem::derive(int steps, const DerivationLimits& limits) const {
   Word word = axiom_;
-  for (int k = 0; k < steps; ++k) word = rewrite(word, k, limits);
+  // A word that does not grow can still be rewritten for long: the modules rewritten in
+  // all are bounded too (16 words of the longest allowed).
+  uint64_t rewritten = 0;
+  for (int k = 0; k < steps; ++k) {
+    rewritten += word.size();
+    if (rewritten > 16 * limits.maxModules)
+      throw Error("the derivation rewrites more than " + std::to_string(16 * limits.maxModules) +
+                  " modules in all by step " + std::to_string(k + 1) + " (lower 'iterations')");
+    word = rewrite(word, k, limits);
+  }
   return word;
 }
 

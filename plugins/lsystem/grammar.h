@@ -83,7 +83,8 @@ class LSystem {
   LSystem(Word axiom, std::vector<Production> productions, uint64_t seed);
 
   // The word after n steps. Throws lancer::Error("...") with the step and the word's length
-  // when it would exceed the limits.
+  // when it would exceed the limits, or when the modules rewritten in all would exceed 16
+  // times maxModules (a word that does not grow, rewritten for very many steps).
   Word derive(int steps, const DerivationLimits& limits = {}) const;
   // One step.
   Word rewrite(const Word& word, int step, const DerivationLimits& limits = {}) const;

@@ -296,6 +296,9 @@ std::unique_ptr<Shape> makeTree(const Params& params, BuildContext& context) {
   auto start = Clock::now();
   FractalTreeSettings s;
   s.depth = params.integer("depth", 5, 0);
+  // The construction recurses once a level; and past 64 similar copies are below float's
+  // resolution of the trunk (a scale of 1/2 a level: 2^-64).
+  if (s.depth > 64) params.fail("depth", "at most 64 levels, got " + std::to_string(s.depth));
   s.length = params.positive("length", 1.0);
   s.radius = params.positive("radius", 0.05);
   s.taper = params.nonNegative("taper", 1.0);

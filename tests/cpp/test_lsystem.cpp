@@ -8,6 +8,8 @@
 //   - LSystem.Figure125Counts: ABOP Figure 1.25 (the seed's Figure 3.7-5), n = 7: step 1 is
 //     p1's successor; the numbers of A, F, S and L follow the recurrences of the four
 //     productions (a' = 3a, f' = 3a + f + s, s' = f, l' = 3a + s), 3^7 = 2187 A.
+//   - LSystem.WorkIsBounded: a word that never grows is rewritten 16 times the module limit
+//     in all, and no more.
 //   - LSystem.Parametric / Conditions: A(x) : x < 3 -> F(x)A(x+1) stops at A(3); operator
 //     precedence and the logical operators.
 //   - LSystem.StochasticIsDeterministicForItsSeed: the same seed gives the same word,
@@ -152,6 +154,21 @@ TEST_CASE("LSystem.Figure125Counts") {
     CHECK(w.count('L') == l);
   }
   CHECK(a == 2187);
+}
+
+TEST_CASE("LSystem.WorkIsBounded") {
+  // A word that never grows, rewritten step after step: 16 times the module limit in all.
+  DerivationLimits limits;
+  limits.maxModules = 100;
+  LSystem still = makeSystem("FFFFFFFFFF", {"F -> F"});
+  CHECK(still.derive(160, limits).size() == 10);
+  try {
+    still.derive(161, limits);
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()) ==
+          "the derivation rewrites more than 1600 modules in all by step 161 (lower 'iterations')");
+  }
 }
 
 TEST_CASE("LSystem.Parametric") {
