@@ -55,6 +55,28 @@ struct InstanceTransform {
     return Vec3f(unitVectorDerivative(toWorld.normal(Vec3d(n)), toWorld.normal(Vec3d(dn))));
   }
 
+  // A world ray in the object's space (t is the same along both).
+  Ray rayToObject(const Ray& ray) const {
+    Ray local = ray;
+    local.origin = toObject.point(ray.origin);
+    local.direction = toObject.vector(ray.direction);
+    return local;
+  }
+
+  // What areas are multiplied by: exact under rotations, uniform scales and translations;
+  // under other transforms |det|^(2/3), on average only.
+  double areaScale() const {
+    double scale = 1;
+    if (!toWorld.isSimilarity(&scale)) scale = std::cbrt(std::abs(toWorld.determinant()));
+    return scale * scale;
+  }
+
+  // A point sampled on the object's surface, in world space.
+  void sampleToWorld(SurfaceSample& s) const {
+    point(s.p, s.pError, s.p, s.pError);
+    s.n = unitNormal(s.n);
+  }
+
   void hitToWorld(SurfaceHit& s) const {
     point(s.p, s.pError, s.p, s.pError);
     s.dndu = normalDerivative(s.ns, s.dndu);

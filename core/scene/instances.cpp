@@ -22,7 +22,7 @@ class InstancedShape final : public Shape {
   }
 
   SurfaceHit surfaceHit(const Ray& ray, const RayHit& hit) const override {
-    SurfaceHit s = shape_->surfaceHit(toPrototype(ray), hit);
+    SurfaceHit s = shape_->surfaceHit(xf_->rayToObject(ray), hit);
     xf_->hitToWorld(s);
     return s;
   }
@@ -31,18 +31,12 @@ class InstancedShape final : public Shape {
     xf_->addDerivatives(*shape_, hit, s);
   }
 
-  // Exact under rotations, uniform scales and translations; under other transforms the
-  // area scales by |det|^(2/3) on average only (instances are not area lights).
-  float area() const override {
-    double scale = 1;
-    if (!xf_->toWorld.isSimilarity(&scale)) scale = std::cbrt(std::abs(xf_->toWorld.determinant()));
-    return float(shape_->area() * scale * scale);
-  }
+  // Instances are not area lights; the area is InstanceTransform::areaScale's.
+  float area() const override { return float(shape_->area() * xf_->areaScale()); }
 
   SurfaceSample sampleArea(Vec2f u, float uPick) const override {
     SurfaceSample s = shape_->sampleArea(u, uPick);
-    xf_->point(s.p, s.pError, s.p, s.pError);
-    s.n = xf_->unitNormal(s.n);
+    xf_->sampleToWorld(s);
     return s;
   }
 
@@ -53,13 +47,6 @@ class InstancedShape final : public Shape {
   }
 
  private:
-  Ray toPrototype(const Ray& ray) const {
-    Ray local = ray;
-    local.origin = xf_->toObject.point(ray.origin);
-    local.direction = xf_->toObject.vector(ray.direction);
-    return local;
-  }
-
   const Shape* shape_;
   const InstanceTransform* xf_;
 };

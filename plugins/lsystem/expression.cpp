@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "core/error.h"
 #include "plugins/lsystem/text.h"
 
 namespace lancer::lsystem {
@@ -19,7 +20,7 @@ class ExpressionParser {
   Expression run() {
     parseOr();
     skip();
-    if (pos_ != end_) fail("unexpected '" + printable(s_[pos_]) + "'");
+    if (pos_ != end_) fail("unexpected " + quotedToken(std::string(1, s_[pos_])));
     Expression e;
     e.code_ = std::move(code_);
     e.maxStack_ = maxDepth_;
@@ -176,20 +177,6 @@ class ExpressionParser {
   std::vector<Expression::Instr> code_;
   int depth_ = 0, maxDepth_ = 0, nesting_ = 0;
 };
-
-std::string printable(const std::string& text) {
-  std::string out;
-  for (unsigned char c : text) {
-    if (c >= 0x20 && c < 0x7f) {
-      out += char(c);
-    } else {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\x%02x", c);
-      out += buffer;
-    }
-  }
-  return out;
-}
 
 Expression Expression::parse(const std::string& text, size_t begin, size_t end,
                              const std::vector<std::string>& formals,

@@ -28,12 +28,6 @@ struct SyntaxError {
   std::string message;
 };
 
-// Text for a one-line message: bytes below 0x20 and from 0x7f as \xNN.
-std::string printable(const std::string& text);
-inline std::string printable(char c) {
-  return printable(std::string(1, c));
-}
-
 class Expression {
  public:
   // Parses text[begin, end); names resolve to indices of `formals` (the values given to

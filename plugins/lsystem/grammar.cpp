@@ -102,7 +102,8 @@ Word parseWord(const std::string& text, const std::map<std::string, double>& con
   Word word;
   size_t end = text.size();
   for (size_t i = skipSpaces(text, 0, end); i < end; i = skipSpaces(text, i, end)) {
-    if (!isSymbol(text[i])) throw SyntaxError{i, "'" + printable(text[i]) + "' is not a module symbol"};
+    if (!isSymbol(text[i]))
+      throw SyntaxError{i, quotedToken(std::string(1, text[i])) + " is not a module symbol"};
     char symbol = text[i++];
     std::vector<double> values;
     if (i < end && text[i] == '(') {
@@ -148,7 +149,8 @@ Production parseProduction(const std::string& text, const std::map<std::string, 
     throw SyntaxError{i, "expected ':' (a condition) or '->' after the predecessor"};
   }
   for (i = skipSpaces(text, arrow + 2, end); i < end; i = skipSpaces(text, i, end)) {
-    if (!isSymbol(text[i])) throw SyntaxError{i, "'" + printable(text[i]) + "' is not a module symbol"};
+    if (!isSymbol(text[i]))
+      throw SyntaxError{i, quotedToken(std::string(1, text[i])) + " is not a module symbol"};
     Production::Out out;
     out.symbol = text[i++];
     if (i < end && text[i] == '(') {

@@ -67,8 +67,7 @@ double secondsSince(Clock::time_point start) {
 // A SyntaxError as one line: the key, the column and the text.
 [[noreturn]] void failSyntax(const Params& params, const std::string& key, const std::string& text,
                              const SyntaxError& e) {
-  params.fail(key,
-              e.message + " at column " + std::to_string(e.offset + 1) + " of \"" + printable(text) + "\"");
+  params.fail(key, e.message + " at column " + std::to_string(e.offset + 1) + " of \"" + text + "\"");
 }
 
 std::map<std::string, double> readConstants(const Params& params) {
@@ -77,7 +76,7 @@ std::map<std::string, double> readConstants(const Params& params) {
   Params table = params.object("constants");
   for (const std::string& name : table.keys()) {
     if (!isName(name))
-      table.fail("", "'" + printable(name) +
+      table.fail("", quotedToken(name) +
                          "' is not a constant's name: letters, digits and '_', not starting with a digit");
     constants[name] = table.number(name);
   }
@@ -223,10 +222,10 @@ std::unique_ptr<Shape> makeLSystem(const Params& params, BuildContext& context) 
         try {
           drawing[letter] = parseProduction(head + word, constants);
         } catch (const SyntaxError& e) {
-          // The key as printable text in the message: a letter's name is any JSON string.
+          // The key in the message (Error makes it printable): a letter's name is any JSON string.
           size_t column = e.offset >= head.size() ? e.offset - head.size() + 1 : 1;
-          table.fail("", "'" + printable(letter) + "': " + e.message + " at column " +
-                             std::to_string(column) + " of \"" + printable(word) + "\"");
+          table.fail("", quotedToken(letter) + ": " + e.message + " at column " + std::to_string(column) +
+                             " of \"" + word + "\"");
         }
       }
       table.finish();

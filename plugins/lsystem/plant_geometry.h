@@ -42,11 +42,25 @@ struct PlantGeometry {
   std::vector<PlantPiece> pieces{1};
   std::vector<PlantPart> parts{1};
 
-  // What it would be if every part were a copy (the report's "flattened" counts).
-  uint64_t flattenedBranches() const;
-  uint64_t flattenedLeaves() const;
-  uint64_t storedBranches() const;
-  uint64_t storedLeaves() const;
+  // What it would be if every part were a copy (the report's "flattened" counts), and
+  // what is stored.
+  uint64_t flattenedBranches() const { return flattened(&PlantPiece::branchCount); }
+  uint64_t flattenedLeaves() const { return flattened(&PlantPiece::leafCount); }
+  uint64_t storedBranches() const { return stored(&PlantPiece::branchCount); }
+  uint64_t storedLeaves() const { return stored(&PlantPiece::leafCount); }
+
+ private:
+  using Count = size_t (PlantPiece::*)() const;
+  uint64_t flattened(Count count) const {
+    uint64_t n = 0;
+    for (const PlantPart& p : parts) n += (pieces[p.piece].*count)();
+    return n;
+  }
+  uint64_t stored(Count count) const {
+    uint64_t n = 0;
+    for (const PlantPiece& p : pieces) n += (p.*count)();
+    return n;
+  }
 };
 
 }  // namespace lancer::lsystem

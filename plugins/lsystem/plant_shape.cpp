@@ -71,13 +71,9 @@ PlantShape::PlantShape(PlantGeometry plant, const Transform& toWorld, std::vecto
   for (const PlantPart& p : plant_.parts) {
     Transform xf = toWorld * p.toPlant;
     const Piece& piece = *pieces_[p.piece];
-    double scale = 1;
-    double area = piece.area;
-    if (xf.isSimilarity(&scale))
-      area *= scale * scale;
-    else
-      area *= std::pow(std::abs(xf.determinant()), 2.0 / 3.0);  // on average only
-    parts_.push_back({p.piece, InstanceTransform(xf), xf.isIdentity(),
+    InstanceTransform placement(xf);
+    double area = piece.area * placement.areaScale();
+    parts_.push_back({p.piece, std::move(placement), xf.isIdentity(),
                       p.toPlant.isIdentity() ? nullptr : &p.toPlant, p.colorOffset, uint32_t(first), area});
     first += piece.data->branchCount() + piece.data->leafCount();
     if (first > 0xffffffffull) throw Error("the plant has more than 2^32 primitives once flattened");
@@ -137,11 +133,7 @@ void PlantShape::bounds(uint32_t index, Vec3f& lower, Vec3f& upper) const {
 }
 
 Ray PlantShape::toPiece(const Part& part, const Ray& ray) const {
-  if (part.identity) return ray;
-  Ray local = ray;
-  local.origin = part.xf.toObject.point(ray.origin);
-  local.direction = part.xf.toObject.vector(ray.direction);
-  return local;
+  return part.identity ? ray : part.xf.rayToObject(ray);
 }
 
 bool PlantShape::intersect(uint32_t index, const Ray& ray, RayHit& hit) const {
@@ -254,10 +246,7 @@ SurfaceSample PlantShape::sampleArea(Vec2f u, float uPick) const {
     out.n = normalize(cross(b - a, c - a));
     out.pError = (abs(a) + abs(b) + abs(c)) * gamma(7);
   }
-  if (!part.identity) {
-    part.xf.point(out.p, out.pError, out.p, out.pError);
-    out.n = part.xf.unitNormal(out.n);
-  }
+  if (!part.identity) part.xf.sampleToWorld(out);
   return out;
 }
 

@@ -29,13 +29,13 @@ size_t parseLetter(const std::string& s, size_t i, TimedLetter& out) {
   out.name = s.substr(start, i - start);
   i = skipSpaces(s, i, s.size());
   if (i >= s.size() || s[i] != ',')
-    throw SyntaxError{i, "expected ',' and the age of '" + printable(out.name) + "'"};
+    throw SyntaxError{i, "expected ',' and the age of " + quotedToken(out.name)};
   i = skipSpaces(s, i + 1, s.size());
   const char* begin = s.c_str() + i;
   char* stop = nullptr;
   out.age = std::strtod(begin, &stop);
   if (stop == begin || !std::isfinite(out.age) || out.age < 0)
-    throw SyntaxError{i, "expected a finite age of at least 0 for '" + printable(out.name) + "'"};
+    throw SyntaxError{i, "expected a finite age of at least 0 for " + quotedToken(out.name)};
   i = skipSpaces(s, i + size_t(stop - begin), s.size());
   if (i >= s.size() || s[i] != ')') throw SyntaxError{i, "expected ')'"};
   return i + 1;
@@ -49,7 +49,7 @@ std::vector<TimedLetter> parseWordRange(const std::string& s, size_t i, size_t e
       i = parseLetter(s, i, letter);
       if (i > end) throw SyntaxError{end, "expected ')'"};
     } else if (s[i] == ')' || s[i] == ',') {
-      throw SyntaxError{i, "unexpected '" + printable(s[i]) + "'"};
+      throw SyntaxError{i, "unexpected " + quotedToken(std::string(1, s[i]))};
     } else {
       letter.name = std::string(1, s[i++]);
     }
@@ -94,8 +94,8 @@ TimedSystem::TimedSystem(std::vector<TimedLetter> axiom, std::vector<TimedProduc
   for (TimedProduction& p : productions) {
     std::string letter = p.letter;
     if (!productions_.emplace(letter, std::move(p)).second)
-      throw Error("two productions for the letter '" + printable(letter) +
-                  "' (a tDOL-system is deterministic)");
+      throw Error("two productions for the letter " + quotedToken(letter) +
+                  " (a tDOL-system is deterministic)");
   }
   // Every new letter must live for a positive time, or a derivation would divide for ever
   // at one instant.
@@ -103,13 +103,13 @@ TimedSystem::TimedSystem(std::vector<TimedLetter> axiom, std::vector<TimedProduc
     for (const TimedLetter& b : p.successor) {
       double beta = terminalAge(b.name);
       if (!(b.age < beta))
-        throw Error("the production of '" + printable(name) + "' gives '" + printable(b.name) +
-                    "' the initial age " + formatNumber(b.age) + ", not below its terminal age " +
+        throw Error("the production of " + quotedToken(name) + " gives " + quotedToken(b.name) +
+                    " the initial age " + formatNumber(b.age) + ", not below its terminal age " +
                     formatNumber(beta) + " (its lifetime must be positive)");
     }
   for (const TimedLetter& a : axiom_)
     if (a.age > terminalAge(a.name))
-      throw Error("the axiom's '" + printable(a.name) + "' is older (" + formatNumber(a.age) +
+      throw Error("the axiom's " + quotedToken(a.name) + " is older (" + formatNumber(a.age) +
                   ") than its terminal age " + formatNumber(terminalAge(a.name)));
 }
 
@@ -148,7 +148,7 @@ std::vector<TimedLetter> TimedSystem::derive(double t, size_t maxLetters) const 
     // time left would divide for ever at one instant, and a tiny one for very long. (An
     // axiom letter at its terminal age divides at once: its successors then take time.)
     if (q.terminalAge > p.age && !(left < p.time))
-      throw Error("'" + printable(p.letter->name) + "' lives too short a time (" +
+      throw Error(quotedToken(p.letter->name) + " lives too short a time (" +
                   formatNumber(q.terminalAge - p.age) + ") to be seen at time " + formatNumber(t));
     if (++divisions > 4 * maxLetters)
       throw Error("the tDOL-system divides more than " + std::to_string(4 * maxLetters) + " times by time " +

@@ -26,6 +26,13 @@ void rotatePair(Vec3d& x, Vec3d& y, double degrees) {
   y = ny;
 }
 
+// About L: the pair (H, L x H = -U).
+void pitch(State& s, double degrees) {
+  Vec3d minusU = -s.u;
+  rotatePair(s.h, minusU, degrees);
+  s.u = -minusU;
+}
+
 // The frame of the state as a transform of the piece space, where the turtle starts at
 // the origin with H = +y, L = -x, U = +z: the columns are -L, H, U and the translation p.
 Transform frameOf(const State& s) {
@@ -74,23 +81,16 @@ class Interpreter {
   }
 
  private:
-  // Brackets matched, and what instancing needs of each branch: its hash, and whether it
-  // may become a piece (long enough, no '$', its leaves closed inside it).
+  // Brackets matched, and, with instancing, what it needs of each branch: its hash, and
+  // whether it may become a piece (long enough, no '$', its leaves closed inside it).
   void index() {
     size_t n = w_.size();
     match_.assign(n, 0);
-    prefix_.assign(n + 1, 0);
-    power_.assign(n + 1, 1);
-    std::vector<size_t> dollars(n + 1, 0), opens(n + 1, 0), closes(n + 1, 0), stack;
+    std::vector<size_t> stack;
     for (size_t i = 0; i < n; ++i) {
-      const Module& m = w_.modules[i];
-      prefix_[i + 1] = prefix_[i] * kBase + moduleHash(w_, m);
-      power_[i + 1] = power_[i] * kBase;
-      dollars[i + 1] = dollars[i] + (m.symbol == '$');
-      opens[i + 1] = opens[i] + (m.symbol == '{');
-      closes[i + 1] = closes[i] + (m.symbol == '}');
-      if (m.symbol == '[') stack.push_back(i);
-      if (m.symbol == ']') {
+      char c = w_.modules[i].symbol;
+      if (c == '[') stack.push_back(i);
+      if (c == ']') {
         if (stack.empty()) throw Error("']' without '['" + at(i));
         match_[stack.back()] = i;
         stack.pop_back();
@@ -98,6 +98,17 @@ class Interpreter {
     }
     if (!stack.empty()) throw Error("'[' is never closed" + at(stack.back()));
     if (!settings_.instancing) return;
+    prefix_.assign(n + 1, 0);
+    power_.assign(n + 1, 1);
+    std::vector<uint32_t> dollars(n + 1, 0), opens(n + 1, 0), closes(n + 1, 0);
+    for (size_t i = 0; i < n; ++i) {
+      const Module& m = w_.modules[i];
+      prefix_[i + 1] = prefix_[i] * kBase + moduleHash(w_, m);
+      power_[i + 1] = power_[i] * kBase;
+      dollars[i + 1] = dollars[i] + (m.symbol == '$');
+      opens[i + 1] = opens[i] + (m.symbol == '{');
+      closes[i + 1] = closes[i] + (m.symbol == '}');
+    }
     for (size_t i = 0; i < n; ++i) {
       if (w_.modules[i].symbol != '[') continue;
       size_t j = match_[i] + 1, len = j - i;
@@ -109,7 +120,6 @@ class Interpreter {
   }
   uint64_t rangeHash(size_t i, size_t j) const { return prefix_[j] - prefix_[i] * power_[j - i]; }
 
-  // Draws w_[begin, end) into the piece from state s.
   // Draws w_[begin, end) into piece pieceIndex from state s.
   void draw(size_t begin, size_t end, uint32_t pieceIndex, State s, bool instancing) {
     // By index: building a repeated branch's piece may grow out_.pieces.
@@ -121,8 +131,8 @@ class Interpreter {
       const double* a = w_.parametersOf(m);
       double angle = m.parameterCount ? a[0] : settings_.angle;
       if (m.parameterCount && !std::isfinite(a[0]))
-        throw Error("'" + printable(m.symbol) + "' has the non-finite parameter " + formatNumber(a[0]) +
-                    at(i));
+        throw Error(quotedToken(std::string(1, m.symbol)) + " has the non-finite parameter " +
+                    formatNumber(a[0]) + at(i));
       switch (m.symbol) {
         case 'F':
         case 'f': {
@@ -148,28 +158,16 @@ class Interpreter {
           break;
         }
         case '+':
-          rotatePair(s.h, s.l, angle);
-          break;
         case '-':
-          rotatePair(s.h, s.l, -angle);
+          rotatePair(s.h, s.l, m.symbol == '+' ? angle : -angle);
           break;
-        case '&': {
-          Vec3d minusU = -s.u;
-          rotatePair(s.h, minusU, angle);
-          s.u = -minusU;
+        case '&':
+        case '^':
+          pitch(s, m.symbol == '&' ? angle : -angle);
           break;
-        }
-        case '^': {
-          Vec3d minusU = -s.u;
-          rotatePair(s.h, minusU, -angle);
-          s.u = -minusU;
-          break;
-        }
         case '\\':
-          rotatePair(s.l, s.u, angle);
-          break;
         case '/':
-          rotatePair(s.l, s.u, -angle);
+          rotatePair(s.l, s.u, m.symbol == '\\' ? angle : -angle);
           break;
         case '|':
           rotatePair(s.h, s.l, 180);
@@ -305,27 +303,6 @@ class Interpreter {
 
 PlantGeometry interpretWord(const Word& word, const TurtleSettings& settings, TurtleStats* stats) {
   return Interpreter(word, settings).run(stats);
-}
-
-uint64_t PlantGeometry::flattenedBranches() const {
-  uint64_t n = 0;
-  for (const PlantPart& p : parts) n += pieces[p.piece].branchCount();
-  return n;
-}
-uint64_t PlantGeometry::flattenedLeaves() const {
-  uint64_t n = 0;
-  for (const PlantPart& p : parts) n += pieces[p.piece].leafCount();
-  return n;
-}
-uint64_t PlantGeometry::storedBranches() const {
-  uint64_t n = 0;
-  for (const PlantPiece& p : pieces) n += p.branchCount();
-  return n;
-}
-uint64_t PlantGeometry::storedLeaves() const {
-  uint64_t n = 0;
-  for (const PlantPiece& p : pieces) n += p.leafCount();
-  return n;
 }
 
 }  // namespace lancer::lsystem

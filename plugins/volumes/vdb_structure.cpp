@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "core/error.h"
+
 namespace lancer {
 namespace {
 
@@ -98,10 +100,7 @@ std::string vdbStructureProblem(const std::string& bytes, std::vector<std::strin
         !w.string(label + ": its instance parent"))
       return w.problem();
     if (gridNames) gridNames->push_back(name);
-    // The grid's own name in messages, as printable text (it is the file's bytes).
-    std::string shown;
-    for (unsigned char c : name) shown += c >= 0x20 && c < 0x7f ? char(c) : '?';
-    std::string whose = "grid '" + shown + "'";
+    std::string whose = "grid " + quotedToken(name);  // the file's bytes, shown printable
     int64_t gridPos = 0, blockPos = 0, endPos = 0;
     if (hasOffsets) {
       if (!w.read(gridPos, whose + ": its position") || !w.read(blockPos, whose + ": its position") ||
