@@ -14,6 +14,7 @@
 #include "core/lights/area_light.h"
 #include "core/media/media_params.h"
 #include "core/plugin/build_context.h"
+#include "core/sampling/sample_stream.h"
 #include "core/scene/instances.h"
 
 namespace lancer {
@@ -122,7 +123,12 @@ void reserveFilm(const Params& p, const FilmSettings& film, BuildContext& contex
                             ", " + std::to_string(channels) + " channels)");
 }
 
-void readFilm(const Params& p, FilmSettings& film) {
+// The sampler when the film names none (docs/sampling.md: the one with the lowest error at
+// equal time on the benchmark scenes).
+constexpr const char* kDefaultSampler = "independent";
+
+void readFilm(const Params& p, RenderScene& scene, BuildContext& context) {
+  FilmSettings& film = scene.film;
   film.width = p.integer("width", 512, 1);
   film.height = p.integer("height", 512, 1);
   film.spp = p.integer("spp", 16, 1);
@@ -167,6 +173,15 @@ void readFilm(const Params& p, FilmSettings& film) {
                          std::to_string(film.width) + " x " + std::to_string(film.height) + ")" + got);
     film.hasCrop = true;
   }
+  if (p.has("sampler")) {
+    scene.sampler = context.createNamed<Sampler>(TypeCategory::Sampler, p, "sampler");
+    film.sampler = p.string("sampler");
+  } else {
+    Json fallback = Json::object({{"sampler", kDefaultSampler}});
+    scene.sampler =
+        context.createNamed<Sampler>(TypeCategory::Sampler, Params(fallback, p.file(), "film"), "sampler");
+    film.sampler = kDefaultSampler;
+  }
   p.finish();
 }
 
@@ -188,10 +203,10 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
   requireTypes(root, scene);
   timer.end("plugins");
 
-  if (root.has("film")) readFilm(root.object("film"), scene.film);
   Json noFilm = Json::object();
-  reserveFilm(root.has("film") ? root.object("film") : Params(noFilm, scene.name, "film"), scene.film,
-              context);
+  Params film = root.has("film") ? root.object("film") : Params(noFilm, scene.name, "film");
+  readFilm(film, scene, context);
+  reserveFilm(film, scene.film, context);
   scene.background = root.color("background", Color(0.f));
 
   Json defaultIntegrator = Json::object({{"type", "whitted"}});

@@ -27,6 +27,7 @@ class Camera;
 class Accelerator;
 class Pass;
 class Medium;
+class Sampler;
 
 // The plugin interface version. Bump it whenever a class a plugin derives from or
 // calls into (Params, BuildContext, Shape, Material, Texture, Light, Integrator,
@@ -38,7 +39,8 @@ class Medium;
 // ShadowMethod::holdsMedia, image passes (BuildContext::addImagePass), Camera::project and
 // the camera's shutter, BuildContext::camera.
 // 8: WhittedIntegrator in core/integrators/whitted.h, with its surfaceLight() hook.
-constexpr int kPluginAbiVersion = 8;
+// 9: the film's Sampler (category "sampler") and SampleStream's pointer to it.
+constexpr int kPluginAbiVersion = 9;
 
 // A category of types, by name: "shape", "material", ... The core's categories are
 // named below; a plugin may open a category of its own (TypeCategory{"groom"}) and
@@ -49,12 +51,13 @@ struct TypeCategory {
   bool operator<(const TypeCategory& o) const { return name < o.name; }
   bool operator==(const TypeCategory& o) const { return name == o.name; }
 
-  static const TypeCategory Shape, Material, Texture, Light, Integrator, Camera, Accelerator, Pass, Medium;
+  static const TypeCategory Shape, Material, Texture, Light, Integrator, Camera, Accelerator, Pass, Medium,
+      Sampler;
 };
 inline const TypeCategory TypeCategory::Shape{"shape"}, TypeCategory::Material{"material"},
     TypeCategory::Texture{"texture"}, TypeCategory::Light{"light"}, TypeCategory::Integrator{"integrator"},
     TypeCategory::Camera{"camera"}, TypeCategory::Accelerator{"accelerator"}, TypeCategory::Pass{"pass"},
-    TypeCategory::Medium{"medium"};
+    TypeCategory::Medium{"medium"}, TypeCategory::Sampler{"sampler"};
 inline const char* categoryName(const TypeCategory& c) {
   return c.name.c_str();
 }
@@ -116,7 +119,7 @@ struct TypeRegistrar {
 #define LANCER_CONCAT(a, b) LANCER_CONCAT_INNER(a, b)
 // Registers `factory` (callable as std::unique_ptr<Base>(const Params&, BuildContext&))
 // under `name` in the category of Base (Shape, Material, Texture, Light, Integrator, Camera,
-// Accelerator, Pass, Medium). A plugin's own category: LANCER_REGISTER_IN(Base, category, name, factory).
+// Accelerator, Pass, Medium, Sampler). A plugin's own category: LANCER_REGISTER_IN(Base, category, name, factory).
 #define LANCER_REGISTER_TYPE(Base, name, factory)                                     \
   static ::lancer::TypeRegistrar<::lancer::Base> LANCER_CONCAT(lancerRegistrar_, __LINE__)( \
       ::lancer::TypeCategory::Base, name, factory)

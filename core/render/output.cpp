@@ -23,6 +23,7 @@ ImageChannels filmImage(const Scene& scene, const RenderResult& result) {
   image.attributes = {{"lancer:version", std::string(LANCER_VERSION)},
                       {"lancer:spp", result.spp},
                       {"lancer:seed", int(scene.film.seed)},
+                      {"lancer:sampler", scene.film.sampler},
                       {"lancer:scene_hash", scene.hash},
                       {"lancer:integrator", scene.integratorSettings.type}};
   return image;

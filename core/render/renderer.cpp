@@ -74,6 +74,8 @@ RenderResult render(const RenderScene& scene, const RenderOptions& options, Rend
   // Passes, then the shadow methods' and the integrator's preparation, under the same arena and cancel as
   // tiles.
   auto passStart = std::chrono::steady_clock::now();
+  Sampler& sampler = *scene.sampler;
+  sampler.prepare(fs.width, fs.height, spp, fs.seed);
   arena.execute([&] {
     result.passes = runPasses(scene, control, threads);
     for (const auto& light : scene.lights)  // shadow methods find their pass results once
@@ -84,32 +86,32 @@ RenderResult render(const RenderScene& scene, const RenderOptions& options, Rend
 
   auto start = std::chrono::steady_clock::now();
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& range) {
-      RayCounters& local = counters.local();
-      for (int tile = range.begin(); tile != range.end(); ++tile) {
-        if (control.cancel.load(std::memory_order_relaxed)) return;
-        int tx = x0 + (tile % tilesX) * kTile, ty = y0 + (tile / tilesX) * kTile;
-        int txEnd = std::min(tx + kTile, x1), tyEnd = std::min(ty + kTile, y1);
-        RayDifferential differential;  // stays invalid unless the analysis asks for differentials
-        for (int y = ty; y < tyEnd; ++y)
-          for (int x = tx; x < txEnd; ++x) {
-            uint64_t pixelIndex = uint64_t(y) * fs.width + x;
-            for (int s = 0; s < spp; ++s) {
-              SampleStream samples(fs.seed, pixelIndex, uint32_t(s));
-              Vec2f offset = fs.jitter ? sampleFilter(fs.filter, samples) : Vec2f(0, 0);
-              Vec2f lens = samples.next2D();
-              Ray ray = camera.generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
-              if (scene.effects.runs(effects::kRayDifferentials))
-                differential = camera.generateDifferential({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens, ray,
-                                                           differentialScale);
-              CameraSample cs = integrator.trace(scene, ray, differential, samples, local);
-              keepFinite(cs, local);
-              film.add(x, y, cs);
-            }
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& range) {
+          RayCounters& local = counters.local();
+          for (int tile = range.begin(); tile != range.end(); ++tile) {
+            if (control.cancel.load(std::memory_order_relaxed)) return;
+            int tx = x0 + (tile % tilesX) * kTile, ty = y0 + (tile / tilesX) * kTile;
+            int txEnd = std::min(tx + kTile, x1), tyEnd = std::min(ty + kTile, y1);
+            RayDifferential differential;  // stays invalid unless the analysis asks for differentials
+            for (int y = ty; y < tyEnd; ++y)
+              for (int x = tx; x < txEnd; ++x) {
+                for (int s = 0; s < spp; ++s) {
+                  SampleStream samples = sampler.stream(x, y, uint32_t(s));
+                  Vec2f offset = fs.jitter ? sampleFilter(fs.filter, samples) : Vec2f(0, 0);
+                  Vec2f lens = samples.next2D();
+                  Ray ray = camera.generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
+                  if (scene.effects.runs(effects::kRayDifferentials))
+                    differential = camera.generateDifferential({x + 0.5f + offset.x, y + 0.5f + offset.y},
+                                                               lens, ray, differentialScale);
+                  CameraSample cs = integrator.trace(scene, ray, differential, samples, local);
+                  keepFinite(cs, local);
+                  film.add(x, y, cs);
+                }
+              }
+            control.pixelsDone.fetch_add(int64_t(txEnd - tx) * (tyEnd - ty), std::memory_order_relaxed);
           }
-        control.pixelsDone.fetch_add(int64_t(txEnd - tx) * (tyEnd - ty), std::memory_order_relaxed);
-      }
-    });
+        });
   });
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (control.cancel.load()) throw Cancelled();

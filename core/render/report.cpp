@@ -29,6 +29,7 @@ nlohmann::ordered_json sceneReport(const Scene& scene) {
                    {"height", f.height},
                    {"spp", f.spp},
                    {"seed", f.seed},
+                   {"sampler", f.sampler},
                    {"filter", f.filter == PixelFilter::Box ? "box" : "gaussian"},
                    {"aovs", f.aovs},
                    {"integrator", scene.integratorSettings.type},

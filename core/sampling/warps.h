@@ -16,7 +16,9 @@ inline Vec3f squareToCosineHemisphere(Vec2f u) {
   float z = std::sqrt(std::max(0.0f, 1 - u.x));
   return {r * std::cos(phi), r * std::sin(phi), z};
 }
-inline float cosineHemispherePdf(float cosTheta) { return cosTheta > 0 ? cosTheta * kInvPi : 0.0f; }
+inline float cosineHemispherePdf(float cosTheta) {
+  return cosTheta > 0 ? cosTheta * kInvPi : 0.0f;
+}
 
 // Uniform sphere: pdf 1 / (4 pi).
 inline Vec3f squareToUniformSphere(Vec2f u) {
@@ -54,6 +56,8 @@ inline float powerHeuristic(float a, float b) {
   return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0f;
 }
 
-inline float luminance(const Color& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+inline float luminance(const Color& c) {
+  return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
+}
 
 }  // namespace lancer

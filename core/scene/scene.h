@@ -15,6 +15,7 @@
 #include "core/materials/material.h"
 #include "core/passes/image_pass.h"
 #include "core/passes/pass.h"
+#include "core/sampling/sample_stream.h"
 #include "core/textures/texture.h"
 
 namespace lancer {
@@ -77,6 +78,7 @@ struct FilmSettings {
   int crop[4] = {0, 0, 0, 0};  // x0, y0, x1, y1 (exclusive); all zero: whole image
   bool hasCrop = false;
   std::string view = "standard";
+  std::string sampler;  // film.sampler, as named (Scene::sampler is the object)
 };
 
 struct IntegratorSettings {
@@ -116,6 +118,7 @@ struct Scene {
   MediumId cameraMedium = kVacuum;  // camera.medium
   const Medium* medium(MediumId id) const { return id == kVacuum ? nullptr : media[id - 1].get(); }
   std::unique_ptr<Camera> camera;
+  std::unique_ptr<Sampler> sampler;  // film.sampler; render() prepares it for its spp
   FilmSettings film;
   IntegratorSettings integratorSettings;
   Color background;
