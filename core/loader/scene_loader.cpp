@@ -125,7 +125,7 @@ void reserveFilm(const Params& p, const FilmSettings& film, BuildContext& contex
 
 // The sampler when the film names none (docs/sampling.md: the one with the lowest error at
 // equal time on the benchmark scenes).
-constexpr const char* kDefaultSampler = "independent";
+constexpr const char* kDefaultSampler = "zsobol";
 
 void readFilm(const Params& p, RenderScene& scene, BuildContext& context) {
   FilmSettings& film = scene.film;

@@ -14,7 +14,11 @@ The hashes depend on the CPU: Embree picks its kernels by instruction set, and o
 AMD EPYC (AVX-512) CI machine of 2026-12-24 9 of the 12 scenes hash differently from the
 machine that made them, with the same code. They were regenerated there by 5ada261's
 build (the last commit before the volumes plugin), whose images the next commit's build
-then matched bit for bit on all 12."""
+then matched bit for bit on all 12.
+
+Since film.sampler exists (50ede63) the default sampler is "zsobol", which changes every
+image by design; the hashes are of the "independent" sampler, the one all images used
+before, which this test sets: its samples must still come out bit for bit the same."""
 import hashlib
 import json
 import pathlib
@@ -24,7 +28,7 @@ import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-OVERRIDES = ["film.width=48", "film.height=36", "film.spp=2"]
+OVERRIDES = ["film.width=48", "film.height=36", "film.spp=2", "film.sampler=independent"]
 SCENES = sorted(p.stem for p in (ROOT / "scenes").glob("*.json"))
 # Scenes made after 8d76175 for what it could not render: they have no earlier image.
 NEWER = {"media", "hair", "fur", "beard", "cloud", "smoke", "fire", "fireworks", "cornell_radiosity", "room_radiosity",

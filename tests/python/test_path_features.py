@@ -74,16 +74,27 @@ def test_russian_roulette_and_min_contribution_are_unbiased():
     assert base.report["rays"]["total"] < 1.2 * eight.report["rays"]["total"]
 
 
-def test_variance_aov_matches_the_spread_over_seeds():
-    # rows 3.. of an 8 x 8 image: without the lamp, whose few edge pixels (0 or 17 per
-    # sample) would dominate both sums with a handful of rare samples
-    imgs = [render(cornell(res=8, seed=s), spp=16) for s in range(24)]
+def variance_ratio(sampler):
+    """The spread of 8 x 8 Cornell images over 24 seeds (16 spp) against their variance AOV,
+    summed over rows 3.. (without the lamp, whose few edge pixels (0 or 17 per sample)
+    would dominate both sums with a handful of rare samples)."""
+    scenes = [cornell(res=8, seed=s) for s in range(24)]
+    for scene in scenes:
+        scene["film"]["sampler"] = sampler
+    imgs = [render(scene, spp=16) for scene in scenes]
     rgb = np.stack([np.asarray(i)[3:] for i in imgs])
     empirical = rgb.var(0, ddof=1)
     predicted = np.mean([i.aovs["variance"][3:] for i in imgs], axis=0)
     ratio = empirical.sum() / predicted.sum()
-    print(f"variance AOV: empirical / predicted = {ratio:.3f}")
-    assert 0.8 < ratio < 1.25
+    print(f"variance AOV under {sampler}: empirical / predicted = {ratio:.3f}")
+    return ratio
+
+
+def test_variance_aov_matches_the_spread_over_seeds():
+    # Independent samples: the AOV (the samples' variance over spp) is the variance of the mean.
+    assert 0.8 < variance_ratio("independent") < 1.25
+    # Stratified samples: the mean varies less than that, and the AOV is an upper bound.
+    assert variance_ratio("zsobol") < 0.7
 
 
 def test_aovs_under_path():
