@@ -1,6 +1,6 @@
 // primary_rays: how close the engine's camera-ray path comes to bare Embree.
 //
-// One run, three timed kernels (six with --breakdown) over the same ~1M-triangle mesh,
+// One run, four timed kernels (seven with --breakdown) over the same ~1M-triangle mesh,
 // the same RTCScene and the same camera rays (1024x1024, 1 spp, box-filter jitter), each on N threads in the
 // renderer's own tiling (16x16 tiles, tbb::parallel_for grain 1 inside a task_arena of
 // N threads under a global_control of N):
@@ -11,8 +11,11 @@
 //   bare        per pixel: the same SampleStream draws, the same Camera::generateRay,
 //               then rtcIntersect1 on scene.embree->handle(); geomID, primID and t are
 //               stored per pixel. This is the fair baseline: it makes the same rays.
+//   bare16      the same rays in the renderer's 4x4-pixel blocks, one rtcIntersect16 a
+//               block with the coherent-rays hint (what packets give bare Embree; the
+//               engine traces camera rays the same way).
 //   precomputed rtcIntersect1 alone over the same rays, generated into an array before
-//               timing (a ceiling: Embree's traversal and nothing else).
+//               timing (a ceiling for one ray at a time: Embree's traversal and nothing else).
 //   --breakdown adds the engine's per-ray path rebuilt stage by stage on top of "bare"
 //   (+ Scene::accelerator->intersect, i.e. the EmbreeScene wrapper through the Accelerator
 //   interface, + Shape::surfaceHit, + the rest of Integrator::trace) and
@@ -80,16 +83,18 @@ struct Options {
   int threads = 2;
   int runs = 5;
   int width = 1024, height = 1024;
-  int segments = 708;  // 2 * 708 * 707 = 1,001,112 triangles
-  std::string only;    // "" (all), "engine", "bare", "precomputed": for profiling one kernel
+  int segments = 708;      // 2 * 708 * 707 = 1,001,112 triangles
+  std::string only;        // "" (all), "engine", "bare", "bare16", "precomputed": for profiling one kernel
   bool breakdown = false;  // also time the engine's path stage by stage
+  std::string sampler;     // film.sampler ("": the default)
 };
 
 [[noreturn]] void usage(const char* argv0) {
-  std::fprintf(stderr,
-               "usage: %s [--threads N (2)] [--runs N (5)] [--resolution N (1024)] [--segments N (708)]\n"
-               "          [--only engine|bare|precomputed] [--breakdown]\n",
-               argv0);
+  std::fprintf(
+      stderr,
+      "usage: %s [--threads N (2)] [--runs N (5)] [--resolution N (1024)] [--segments N (708)]\n"
+      "          [--only engine|bare|bare16|precomputed] [--breakdown] [--sampler NAME (the default)]\n",
+      argv0);
   std::exit(2);
 }
 
@@ -106,15 +111,26 @@ Options parseOptions(int argc, char** argv) {
       if (v <= 0) usage(argv[0]);
       return v;
     };
-    if (a == "--threads") o.threads = positive();
-    else if (a == "--runs") o.runs = positive();
-    else if (a == "--resolution") o.width = o.height = positive();
-    else if (a == "--segments") o.segments = std::max(3, positive());
-    else if (a == "--only") o.only = value();
-    else if (a == "--breakdown") o.breakdown = true;
-    else usage(argv[0]);
+    if (a == "--threads")
+      o.threads = positive();
+    else if (a == "--runs")
+      o.runs = positive();
+    else if (a == "--resolution")
+      o.width = o.height = positive();
+    else if (a == "--segments")
+      o.segments = std::max(3, positive());
+    else if (a == "--only")
+      o.only = value();
+    else if (a == "--breakdown")
+      o.breakdown = true;
+    else if (a == "--sampler")
+      o.sampler = value();
+    else
+      usage(argv[0]);
   }
-  if (!o.only.empty() && o.only != "engine" && o.only != "bare" && o.only != "precomputed") usage(argv[0]);
+  if (!o.only.empty() && o.only != "engine" && o.only != "bare" && o.only != "bare16" &&
+      o.only != "precomputed")
+    usage(argv[0]);
   if (o.breakdown && !o.only.empty()) usage(argv[0]);
   return o;
 }
@@ -149,7 +165,8 @@ struct Mesh {
 Mesh bumpySphere(int S) {
   Mesh m;
   auto radius = [](double theta, double phi) {
-    return 1.0 + 0.06 * std::sin(7 * theta) * std::sin(9 * phi) + 0.03 * std::sin(19 * theta + 1) * std::sin(23 * phi + 2) +
+    return 1.0 + 0.06 * std::sin(7 * theta) * std::sin(9 * phi) +
+           0.03 * std::sin(19 * theta + 1) * std::sin(23 * phi + 2) +
            0.01 * std::sin(61 * theta + 3) * std::sin(57 * phi + 1);
   };
   m.positions.push_back({0, float(radius(0, 0)), 0});  // north pole
@@ -157,8 +174,8 @@ Mesh bumpySphere(int S) {
     double theta = M_PI * i / S;
     for (int j = 0; j < S; ++j) {
       double phi = 2 * M_PI * j / S, r = radius(theta, phi);
-      m.positions.push_back(
-          {float(r * std::sin(theta) * std::cos(phi)), float(r * std::cos(theta)), float(r * std::sin(theta) * std::sin(phi))});
+      m.positions.push_back({float(r * std::sin(theta) * std::cos(phi)), float(r * std::cos(theta)),
+                             float(r * std::sin(theta) * std::sin(phi))});
     }
   }
   m.positions.push_back({0, float(-radius(M_PI, 0)), 0});  // south pole
@@ -186,7 +203,8 @@ void writeBinaryPly(const std::string& path, const Mesh& m) {
   out << "ply\nformat binary_little_endian 1.0\ncomment lancer primary_rays benchmark mesh\n"
       << "element vertex " << m.positions.size() << "\nproperty float x\nproperty float y\nproperty float z\n"
       << "element face " << m.indices.size() / 3 << "\nproperty list uchar uint vertex_indices\nend_header\n";
-  out.write(reinterpret_cast<const char*>(m.positions.data()), std::streamsize(m.positions.size() * sizeof(Vec3f)));
+  out.write(reinterpret_cast<const char*>(m.positions.data()),
+            std::streamsize(m.positions.size() * sizeof(Vec3f)));
   std::vector<char> faces(m.indices.size() / 3 * 13);
   for (size_t t = 0; t < m.indices.size() / 3; ++t) {
     faces[13 * t] = 3;
@@ -203,8 +221,9 @@ void writeBinaryPly(const std::string& path, const Mesh& m) {
 class HitIdIntegrator final : public lancer::Integrator {
  public:
   bool usesLighting() const override { return false; }
-  lancer::CameraSample trace(const lancer::Scene& scene, const lancer::Ray& ray, const lancer::RayDifferential&,
+  lancer::CameraSample trace(const lancer::Scene& scene, const lancer::CameraRay& camera,
                              lancer::SampleStream&, lancer::RayCounters& counters) const override {
+    const lancer::Ray& ray = camera.ray;
     lancer::CameraSample out;
     ++counters.camera;
     lancer::RayHit rh;
@@ -224,29 +243,54 @@ struct BareHit {
 
 // The renderer's tiling: 16x16 tiles, one tile per task, in a task_arena of `threads`
 // under a global_control of `threads` (both created inside the timed region, as in
-// render()). `pixel(x, y, context, counters)` does one pixel; `counters` is per task,
-// as the renderer's per-thread RayCounters are.
-template <typename PixelFn>
-double tiled(const lancer::FilmSettings& fs, int threads, PixelFn&& pixel) {
+// render()); tiled()'s `pixel(x, y, context, counters)` does one pixel; `counters` is per
+// task, as the renderer's per-thread RayCounters are.
+template <typename TileFn>
+double eachTile(const lancer::FilmSettings& fs, int threads, bool coherent, TileFn&& tileFn) {
   constexpr int kTile = 16;
   int tilesX = (fs.width + kTile - 1) / kTile, tilesY = (fs.height + kTile - 1) / kTile;
   auto start = Clock::now();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   tbb::task_arena arena(threads);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& range) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      lancer::RayCounters counters;
-      for (int tile = range.begin(); tile != range.end(); ++tile) {
-        int tx = (tile % tilesX) * kTile, ty = (tile / tilesX) * kTile;
-        int txEnd = std::min(tx + kTile, fs.width), tyEnd = std::min(ty + kTile, fs.height);
-        for (int y = ty; y < tyEnd; ++y)
-          for (int x = tx; x < txEnd; ++x) pixel(x, y, context, counters);
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1),
+                      [&](const tbb::blocked_range<int>& range) {
+                        RTCIntersectContext context;
+                        rtcInitIntersectContext(&context);
+                        if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+                        lancer::RayCounters counters;
+                        for (int tile = range.begin(); tile != range.end(); ++tile) {
+                          int tx = (tile % tilesX) * kTile, ty = (tile / tilesX) * kTile;
+                          tileFn(tx, ty, std::min(tx + kTile, fs.width), std::min(ty + kTile, fs.height),
+                                 context, counters);
+                        }
+                      });
   });
   return secondsSince(start);
+}
+
+template <typename PixelFn>
+double tiled(const lancer::FilmSettings& fs, int threads, PixelFn&& pixel) {
+  return eachTile(
+      fs, threads, false,
+      [&](int tx, int ty, int txEnd, int tyEnd, RTCIntersectContext& context, lancer::RayCounters& counters) {
+        for (int y = ty; y < tyEnd; ++y)
+          for (int x = tx; x < txEnd; ++x) pixel(x, y, context, counters);
+      });
+}
+
+// The same tiling, by blocks of 4 x 4 pixels inside each tile (the renderer's packets), with
+// the coherent-rays hint: `block(bx, by, bxEnd, byEnd, context)` does one block.
+template <typename BlockFn>
+double tiledBlocks(const lancer::FilmSettings& fs, int threads, BlockFn&& block) {
+  constexpr int kBlock = 4;
+  return eachTile(
+      fs, threads, true,
+      [&](int tx, int ty, int txEnd, int tyEnd, RTCIntersectContext& context, lancer::RayCounters&) {
+        for (int by = ty; by < tyEnd; by += kBlock)
+          for (int bx = tx; bx < txEnd; bx += kBlock)
+            block(bx, by, std::min(bx + kBlock, txEnd), std::min(by + kBlock, tyEnd), context);
+      });
 }
 
 // Exactly the renderer's ray for sample 0 of pixel (x, y); `samples` is left where the
@@ -257,8 +301,9 @@ inline lancer::Ray cameraRay(const lancer::Scene& scene, int x, int y, lancer::S
   Vec2f lens = samples.next2D();
   return scene.camera->generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
 }
+// The film's sampler, as render() prepares it for 1 spp (main() does).
 inline lancer::SampleStream pixelStream(const lancer::Scene& scene, int x, int y) {
-  return lancer::SampleStream(scene.film.seed, uint64_t(y) * scene.film.width + x, 0u);
+  return scene.sampler->stream(x, y, 0u);
 }
 inline lancer::Ray cameraRay(const lancer::Scene& scene, int x, int y) {
   lancer::SampleStream samples = pixelStream(scene, x, y);
@@ -290,6 +335,38 @@ double bareGenerate(const lancer::Scene& scene, int threads, std::vector<BareHit
     toRTCRay(cameraRay(scene, x, y), ray);
     intersectInto(handle, context, ray, hits[size_t(y) * width + x]);
   });
+}
+
+// bare16: the same ray generation, in the renderer's 4 x 4 blocks, + one rtcIntersect16 a
+// block (coherent-rays hint); ids and t stored per pixel.
+double bareGenerate16(const lancer::Scene& scene, int threads, std::vector<BareHit>& hits) {
+  RTCScene handle = scene.embree->handle();
+  int width = scene.film.width;
+  return tiledBlocks(
+      scene.film, threads, [&](int bx, int by, int bxEnd, int byEnd, RTCIntersectContext& context) {
+        alignas(64) RTCRayHit16 packet;
+        alignas(64) int valid[16];
+        int n = 0;
+        for (int y = by; y < byEnd; ++y)
+          for (int x = bx; x < bxEnd; ++x, ++n) {
+            lancer::Ray r = cameraRay(scene, x, y);
+            packet.ray.org_x[n] = r.origin.x, packet.ray.org_y[n] = r.origin.y,
+            packet.ray.org_z[n] = r.origin.z;
+            packet.ray.dir_x[n] = r.direction.x, packet.ray.dir_y[n] = r.direction.y,
+            packet.ray.dir_z[n] = r.direction.z;
+            packet.ray.tnear[n] = r.tMin, packet.ray.tfar[n] = r.tMax, packet.ray.time[n] = 0;
+            packet.ray.mask[n] = r.mask, packet.ray.id[n] = 0, packet.ray.flags[n] = 0;
+            packet.hit.geomID[n] = RTC_INVALID_GEOMETRY_ID;
+            packet.hit.instID[0][n] = RTC_INVALID_GEOMETRY_ID;
+            valid[n] = -1;
+          }
+        for (int k = n; k < 16; ++k) valid[k] = 0;
+        rtcIntersect16(valid, handle, &context, &packet);
+        n = 0;
+        for (int y = by; y < byEnd; ++y)
+          for (int x = bx; x < bxEnd; ++x, ++n)
+            hits[size_t(y) * width + x] = {packet.hit.geomID[n], packet.hit.primID[n], packet.ray.tfar[n]};
+      });
 }
 
 // precomputed: rtcIntersect1 alone over rays generated before timing.
@@ -339,9 +416,11 @@ double stageTrace(const lancer::RenderScene& scene, int threads, std::vector<Bar
   integrator.prepare(scene);  // as render() does before its tiles
   return tiled(scene.film, threads, [&](int x, int y, RTCIntersectContext&, lancer::RayCounters& counters) {
     lancer::SampleStream samples = pixelStream(scene, x, y);
-    lancer::Ray ray = cameraRay(scene, x, y, samples);
-    lancer::CameraSample cs = integrator.trace(scene, ray, lancer::RayDifferential(), samples, counters);
-    hits[size_t(y) * width + x] = {cs.alpha > 0 ? 0u : RTC_INVALID_GEOMETRY_ID, 0, cs.depth + cs.albedo.x + cs.normal.y};
+    lancer::CameraRay camera;
+    camera.ray = cameraRay(scene, x, y, samples);
+    lancer::CameraSample cs = integrator.trace(scene, camera, samples, counters);
+    hits[size_t(y) * width + x] = {cs.alpha > 0 ? 0u : RTC_INVALID_GEOMETRY_ID, 0,
+                                   cs.depth + cs.albedo.x + cs.normal.y};
   });
 }
 // The engine itself (render()) then adds: the finiteness checks, Film::add, the per-tile
@@ -383,13 +462,24 @@ int main(int argc, char** argv) try {
 
   nlohmann::ordered_json json = {
       {"lancer", 1},
-      {"film", {{"width", opt.width}, {"height", opt.height}, {"spp", 1}, {"seed", 0}, {"filter", "box"},
-                {"jitter", true}, {"aovs", {"albedo"}}}},
-      {"camera", {{"type", "perspective"}, {"position", {0.0, 0.4, 3.2}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}},
-                  {"fov", 40}}},
+      {"film",
+       {{"width", opt.width},
+        {"height", opt.height},
+        {"spp", 1},
+        {"seed", 0},
+        {"filter", "box"},
+        {"jitter", true},
+        {"aovs", {"albedo"}}}},
+      {"camera",
+       {{"type", "perspective"},
+        {"position", {0.0, 0.4, 3.2}},
+        {"look_at", {0, 0, 0}},
+        {"up", {0, 1, 0}},
+        {"fov", 40}}},
       {"integrator", {{"type", "aov"}}},
       {"materials", {{"clay", {{"type", "phong"}, {"kd", {0.7, 0.6, 0.5}}, {"ks", 0.0}}}}},
       {"objects", {{{"type", "mesh"}, {"name", "bumpy sphere"}, {"file", plyPath}, {"material", "clay"}}}}};
+  if (!opt.sampler.empty()) json["film"]["sampler"] = opt.sampler;
   t0 = Clock::now();
   std::unique_ptr<lancer::RenderScene> scene;
   try {
@@ -402,14 +492,18 @@ int main(int argc, char** argv) try {
   double loadSeconds = secondsSince(t0);
   double bvhSeconds = scene->phaseSeconds.count("bvh") ? scene->phaseSeconds.at("bvh") : 0.0;
   // Bare Embree runs on scene.embree->handle(): the engine must trace that same scene.
-  if (scene->accelerator != scene->embree.get()) throw lancer::Error("the scene's accelerator is not its Embree scene");
+  if (scene->accelerator != scene->embree.get())
+    throw lancer::Error("the scene's accelerator is not its Embree scene");
+  scene->sampler->prepare(opt.width, opt.height, 1,
+                          scene->film.seed);  // as render() will, for the bare kernels
 
   // ---- the kernels: one warm-up each, then `runs` rounds, interleaved ----
   std::vector<RTCRay> precomputedRays(rays);
   tbb::parallel_for(0, opt.height, [&](int y) {
-    for (int x = 0; x < opt.width; ++x) toRTCRay(cameraRay(*scene, x, y), precomputedRays[size_t(y) * opt.width + x]);
+    for (int x = 0; x < opt.width; ++x)
+      toRTCRay(cameraRay(*scene, x, y), precomputedRays[size_t(y) * opt.width + x]);
   });
-  std::vector<BareHit> bareHits(rays), precomputedHits(rays), stageHits(rays);
+  std::vector<BareHit> bareHits(rays), bare16Hits(rays), precomputedHits(rays), stageHits(rays);
 
   lancer::RenderOptions renderOptions{1, opt.threads};
   std::unique_ptr<lancer::RenderResult> lastRender;
@@ -426,26 +520,36 @@ int main(int argc, char** argv) try {
                          lancer::RenderControl control;
                          lastRender.reset();
                          auto start = Clock::now();
-                         lastRender = std::make_unique<lancer::RenderResult>(lancer::render(*scene, renderOptions, control));
+                         lastRender = std::make_unique<lancer::RenderResult>(
+                             lancer::render(*scene, renderOptions, control));
                          engineWallT.push_back(secondsSince(start));
                          return lastRender->seconds;
                        }});
   if (wanted("bare"))
-    kernels.push_back({"bare", "bare: same ray generation + rtcIntersect1", [&] { return bareGenerate(*scene, opt.threads, bareHits); }});
+    kernels.push_back({"bare", "bare: same ray generation + rtcIntersect1",
+                       [&] { return bareGenerate(*scene, opt.threads, bareHits); }});
+  if (wanted("bare16"))
+    kernels.push_back({"bare16", "bare: same ray generation + rtcIntersect16",
+                       [&] { return bareGenerate16(*scene, opt.threads, bare16Hits); }});
   if (wanted("precomputed"))
-    kernels.push_back({"precomputed", "bare: rtcIntersect1 over precomputed rays",
-                       [&] { return barePrecomputed(*scene, opt.threads, precomputedRays, precomputedHits); }});
+    kernels.push_back({"precomputed", "bare: rtcIntersect1 over precomputed rays", [&] {
+                         return barePrecomputed(*scene, opt.threads, precomputedRays, precomputedHits);
+                       }});
   if (opt.breakdown) {
-    kernels.push_back({"wrapper", "  + accelerator->intersect (EmbreeScene)", [&] { return stageWrapper(*scene, opt.threads, stageHits); }});
-    kernels.push_back({"surface_hit", "  + Shape::surfaceHit", [&] { return stageSurfaceHit(*scene, opt.threads, stageHits); }});
-    kernels.push_back({"trace", "  + rest of Integrator::trace (= trace)", [&] { return stageTrace(*scene, opt.threads, stageHits); }});
+    kernels.push_back({"wrapper", "  + accelerator->intersect (EmbreeScene)",
+                       [&] { return stageWrapper(*scene, opt.threads, stageHits); }});
+    kernels.push_back({"surface_hit", "  + Shape::surfaceHit",
+                       [&] { return stageSurfaceHit(*scene, opt.threads, stageHits); }});
+    kernels.push_back({"trace", "  + rest of Integrator::trace (= trace)",
+                       [&] { return stageTrace(*scene, opt.threads, stageHits); }});
   }
   auto find = [&](const std::string& key) -> Kernel* {
     for (Kernel& k : kernels)
       if (k.key == key) return &k;
     return nullptr;
   };
-  bool runEngine = find("engine"), runBare = find("bare"), runPre = find("precomputed");
+  bool runEngine = find("engine"), runBare = find("bare"), runPre = find("precomputed"),
+       runBare16 = find("bare16");
   for (Kernel& k : kernels) k.run();  // warm-up
   engineWallT.clear();
   for (int run = 0; run < opt.runs; ++run) {
@@ -456,9 +560,11 @@ int main(int argc, char** argv) try {
 
   // ---- checks ----
   auto hitCount = [&](const std::vector<BareHit>& h) {
-    return uint64_t(std::count_if(h.begin(), h.end(), [](const BareHit& b) { return b.geomId != RTC_INVALID_GEOMETRY_ID; }));
+    return uint64_t(std::count_if(h.begin(), h.end(),
+                                  [](const BareHit& b) { return b.geomId != RTC_INVALID_GEOMETRY_ID; }));
   };
-  int64_t engineHits = -1, maskMismatches = -1, depthMismatches = -1, idMismatches = -1, preMismatches = -1;
+  int64_t engineHits = -1, maskMismatches = -1, depthMismatches = -1, idMismatches = -1, preMismatches = -1,
+          bare16Mismatches = -1;
   double maxDepthRelError = 0;
   if (runBare) {
     const Vec3f forward = scene->camera->forward();
@@ -476,7 +582,8 @@ int main(int argc, char** argv) try {
         if (!bareHit) continue;
         const RTCRay& r = precomputedRays[i];
         float bareDepth = bareHits[i].t * lancer::dot(Vec3f(r.dir_x, r.dir_y, r.dir_z), forward);
-        double rel = std::abs(double(img.pixels[5 * i + 4]) - bareDepth) / std::max(1e-6, double(std::abs(bareDepth)));
+        double rel =
+            std::abs(double(img.pixels[5 * i + 4]) - bareDepth) / std::max(1e-6, double(std::abs(bareDepth)));
         maxDepthRelError = std::max(maxDepthRelError, rel);
         if (rel > 1e-4) ++depthMismatches;
       }
@@ -496,11 +603,20 @@ int main(int argc, char** argv) try {
         if (g != b.geomId || (hit && prim != b.primId)) ++idMismatches;
       }
     }
+    if (runBare16) {
+      bare16Mismatches = 0;
+      for (size_t i = 0; i < rays; ++i)
+        if (bareHits[i].geomId != bare16Hits[i].geomId ||
+            (bareHits[i].geomId != RTC_INVALID_GEOMETRY_ID &&
+             (bareHits[i].primId != bare16Hits[i].primId || bareHits[i].t != bare16Hits[i].t)))
+          ++bare16Mismatches;
+    }
     if (runPre) {
       preMismatches = 0;
       for (size_t i = 0; i < rays; ++i)
         if (bareHits[i].geomId != precomputedHits[i].geomId ||
-            (bareHits[i].geomId != RTC_INVALID_GEOMETRY_ID && bareHits[i].primId != precomputedHits[i].primId))
+            (bareHits[i].geomId != RTC_INVALID_GEOMETRY_ID &&
+             bareHits[i].primId != precomputedHits[i].primId))
           ++preMismatches;
     }
   }
@@ -511,23 +627,31 @@ int main(int argc, char** argv) try {
     Kernel* k = find(key);
     return k ? stats(k->seconds) : Stats{};
   };
-  Stats eng = statsOf("engine"), engWall = stats(engineWallT), bare = statsOf("bare"), pre = statsOf("precomputed");
+  Stats eng = statsOf("engine"), engWall = stats(engineWallT), bare = statsOf("bare"),
+        pre = statsOf("precomputed"), bare16 = statsOf("bare16");
   auto mrays = [&](double s) { return s > 0 ? double(rays) / s / 1e6 : 0.0; };
-  auto ratio = [](const Stats& num, const Stats& den) { return num.median > 0 && den.median > 0 ? num.median / den.median : 0.0; };
+  auto ratio = [](const Stats& num, const Stats& den) {
+    return num.median > 0 && den.median > 0 ? num.median / den.median : 0.0;
+  };
   double ratioBare = ratio(bare, eng), ratioPre = ratio(pre, eng), ratioBarePre = ratio(pre, bare);
-  double ratioBareWall = ratio(bare, engWall);
+  double ratioBareWall = ratio(bare, engWall), ratioBare16 = ratio(bare16, eng),
+         ratioBare16Bare = ratio(bare16, bare);
   double ratioPaired = 0;
   if (runEngine && runBare) {
     std::vector<double> perRound;
-    for (int i = 0; i < opt.runs; ++i) perRound.push_back(find("bare")->seconds[i] / find("engine")->seconds[i]);
+    for (int i = 0; i < opt.runs; ++i)
+      perRound.push_back(find("bare")->seconds[i] / find("engine")->seconds[i]);
     ratioPaired = stats(perRound).median;
   }
 
-  std::printf("primary_rays: %dx%d, 1 spp, box-filter jitter, %d threads, %zu triangles (%zu vertices), median of %d runs after 1 warm-up\n",
-              opt.width, opt.height, opt.threads, triangles, vertices, opt.runs);
+  std::printf(
+      "primary_rays: %dx%d, 1 spp, box-filter jitter, sampler %s, %d threads, %zu triangles (%zu vertices), "
+      "median of %d runs after 1 warm-up\n",
+      opt.width, opt.height, scene->film.sampler.c_str(), opt.threads, triangles, vertices, opt.runs);
   std::printf("machine: %s, %u hardware threads; load average before %s, after %s\n", cpuModel().c_str(),
               std::thread::hardware_concurrency(), loadBefore.c_str(), loadAfter.c_str());
-  std::printf("scene: generate + write PLY %.2f s, loadSceneJson %.2f s (BVH %.2f s)\n", generateSeconds, loadSeconds, bvhSeconds);
+  std::printf("scene: generate + write PLY %.2f s, loadSceneJson %.2f s (BVH %.2f s)\n", generateSeconds,
+              loadSeconds, bvhSeconds);
   std::printf("\n%-46s %9s %9s %9s %9s %10s\n", "kernel", "median s", "min s", "max s", "ns/ray", "Mrays/s");
   // ns/ray: thread-nanoseconds per ray (median seconds x threads / rays).
   auto row = [&](const std::string& name, const Stats& s) {
@@ -540,20 +664,34 @@ int main(int argc, char** argv) try {
     if (k.key == "engine") row("  (wall time of the render() call)", engWall);
   }
   std::printf("\n");
-  if (ratioBare > 0) std::printf("ratio engine / bare (generate + intersect): %.3f   (target >= 0.8)\n", ratioBare);
-  if (ratioBareWall > 0) std::printf("  the same with render()'s wall time:       %.3f   (includes the film allocation)\n", ratioBareWall);
+  if (ratioBare > 0)
+    std::printf("ratio engine / bare (generate + intersect): %.3f   (target >= 0.8)\n", ratioBare);
+  if (ratioBareWall > 0)
+    std::printf("  the same with render()'s wall time:       %.3f   (includes the film allocation)\n",
+                ratioBareWall);
+  if (ratioBare16 > 0)
+    std::printf("ratio engine / bare rtcIntersect16:        %.3f   (packets of 4 x 4 pixels)\n", ratioBare16);
+  if (ratioBare16Bare > 0)
+    std::printf("ratio bare rtcIntersect1 / rtcIntersect16:  %.3f   (what packets save bare Embree)\n",
+                ratioBare16Bare);
   if (ratioPre > 0) std::printf("ratio engine / bare (precomputed rays):     %.3f\n", ratioPre);
-  if (ratioBarePre > 0) std::printf("ratio bare / precomputed:                   %.3f   (the cost of making the rays)\n", ratioBarePre);
+  if (ratioBarePre > 0)
+    std::printf("ratio bare / precomputed:                   %.3f   (the cost of making the rays)\n",
+                ratioBarePre);
   // On a busy machine the fastest run is the least disturbed one: the ratio of minima
   // is the steadier figure there (the load average is printed above).
-  if (eng.min > 0 && bare.min > 0) std::printf("ratio engine / bare, fastest runs:          %.3f\n", bare.min / eng.min);
-  if (ratioPaired > 0) std::printf("ratio engine / bare, median of per-round:   %.3f   (each round's two runs are adjacent in time)\n", ratioPaired);
+  if (eng.min > 0 && bare.min > 0)
+    std::printf("ratio engine / bare, fastest runs:          %.3f\n", bare.min / eng.min);
+  if (ratioPaired > 0)
+    std::printf(
+        "ratio engine / bare, median of per-round:   %.3f   (each round's two runs are adjacent in time)\n",
+        ratioPaired);
   if (opt.breakdown && runBare && runEngine) {
     // Each stage's extra cost over the previous one, in thread-ns per ray.
     std::printf("\nbreakdown (thread-ns per ray added by each stage):\n");
     const char* order[] = {"bare", "wrapper", "surface_hit", "trace", "engine"};
-    const char* what[] = {"", "accelerator->intersect wrapper", "Shape::surfaceHit", "rest of the aov integrator",
-                          "render loop: checks, Film::add, counters"};
+    const char* what[] = {"", "accelerator->intersect wrapper", "Shape::surfaceHit",
+                          "rest of the aov integrator", "render loop: checks, Film::add, counters"};
     double previous = 0;
     for (int i = 0; i < 5; ++i) {
       double ns = statsOf(order[i]).median * opt.threads / double(rays) * 1e9;
@@ -567,18 +705,26 @@ int main(int argc, char** argv) try {
   if (runEngine && runBare) std::printf(", engine %lld", (long long)engineHits);
   std::printf(" of %llu\n", (unsigned long long)rays);
   if (runEngine && runBare) {
-    std::printf("engine vs bare: hit-mask mismatches %lld, geomID/primID mismatches %lld, depth mismatches (rel > 1e-4) %lld (max rel %.2g)\n",
-                (long long)maskMismatches, (long long)idMismatches, (long long)depthMismatches, maxDepthRelError);
+    std::printf(
+        "engine vs bare: hit-mask mismatches %lld, geomID/primID mismatches %lld, depth mismatches (rel > "
+        "1e-4) %lld (max rel %.2g)\n",
+        (long long)maskMismatches, (long long)idMismatches, (long long)depthMismatches, maxDepthRelError);
   }
-  if (runPre && runBare) std::printf("bare vs precomputed: geomID/primID mismatches %lld\n", (long long)preMismatches);
+  if (runPre && runBare)
+    std::printf("bare vs precomputed: geomID/primID mismatches %lld\n", (long long)preMismatches);
+  if (runBare16 && runBare)
+    std::printf("bare rtcIntersect1 vs rtcIntersect16: geomID/primID/t mismatches %lld\n",
+                (long long)bare16Mismatches);
 
   auto figures = [&](const Stats& s) {
-    return nlohmann::ordered_json{{"median_s", s.median}, {"min_s", s.min}, {"max_s", s.max}, {"mrays_per_s", mrays(s.median)}};
+    return nlohmann::ordered_json{
+        {"median_s", s.median}, {"min_s", s.min}, {"max_s", s.max}, {"mrays_per_s", mrays(s.median)}};
   };
   nlohmann::ordered_json out = {{"benchmark", "primary_rays"},
                                 {"width", opt.width},
                                 {"height", opt.height},
                                 {"spp", 1},
+                                {"sampler", scene->film.sampler},
                                 {"threads", opt.threads},
                                 {"runs", opt.runs},
                                 {"triangles", triangles},
@@ -586,7 +732,8 @@ int main(int argc, char** argv) try {
                                 {"bvh_s", bvhSeconds},
                                 {"load_average_before", loadBefore},
                                 {"load_average_after", loadAfter}};
-  for (const Kernel& k : kernels) out[k.key == "precomputed" ? "bare_precomputed" : k.key] = figures(stats(k.seconds));
+  for (const Kernel& k : kernels)
+    out[k.key == "precomputed" ? "bare_precomputed" : k.key] = figures(stats(k.seconds));
   if (runEngine) out["engine"]["wall_median_s"] = engWall.median;
   if (ratioBare > 0) out["ratio_engine_over_bare"] = ratioBare;
   if (eng.min > 0 && bare.min > 0) out["ratio_engine_over_bare_min"] = bare.min / eng.min;
@@ -601,6 +748,9 @@ int main(int argc, char** argv) try {
     out["depth_mismatches"] = depthMismatches;
   }
   if (runPre && runBare) out["precomputed_id_mismatches"] = preMismatches;
+  if (runBare16 && runBare) out["bare16_mismatches"] = bare16Mismatches;
+  if (ratioBare16 > 0) out["ratio_engine_over_bare16"] = ratioBare16;
+  if (ratioBare16Bare > 0) out["ratio_bare_over_bare16"] = ratioBare16Bare;
   std::printf("%s\n", out.dump().c_str());
   return 0;
 } catch (const std::exception& e) {

@@ -22,6 +22,12 @@ class Accelerator {
   virtual bool intersect(const Ray& ray, RayHit& hit) const = 0;
   // Any hit in (tMin, tMax).
   virtual bool occluded(const Ray& ray) const = 0;
+  // The closest hits of count <= kPacketSize rays at once (coherent rays, such as a block of
+  // camera rays, share the traversal): found[k] as intersect(rays[k], hits[k]) returns; a ray
+  // that is not valid (isValidRay) is not traced and not found. The default traces them one
+  // by one.
+  static constexpr int kPacketSize = 16;
+  virtual void intersectPacket(const Ray* rays, int count, RayHit* hits, bool* found) const;
   virtual std::string describe() const = 0;
 };
 

@@ -94,28 +94,50 @@ void userBounds(const RTCBoundsFunctionArguments* args) {
   b->upper_x = hi.x; b->upper_y = hi.y; b->upper_z = hi.z;
 }
 
+// User geometry is called with N = 1 from rtcIntersect1 and with N = 16 from packets
+// (intersectPacket); valid[k] marks the rays this primitive's bounds were hit by. The ray and
+// hit fields of lane k are read and written through Embree's RTCRayN/RTCHitN accessors,
+// whose layout for N = 1 is that of RTCRayHit.
+Ray rayOfLane(RTCRayN* ray, unsigned N, unsigned k) {
+  Ray out;
+  out.origin = {RTCRayN_org_x(ray, N, k), RTCRayN_org_y(ray, N, k), RTCRayN_org_z(ray, N, k)};
+  out.direction = {RTCRayN_dir_x(ray, N, k), RTCRayN_dir_y(ray, N, k), RTCRayN_dir_z(ray, N, k)};
+  out.tMin = RTCRayN_tnear(ray, N, k);
+  out.tMax = RTCRayN_tfar(ray, N, k);
+  out.mask = RTCRayN_mask(ray, N, k);
+  return out;
+}
+
 void userIntersect(const RTCIntersectFunctionNArguments* args) {
-  if (!args->valid[0]) return;
   auto* g = static_cast<const UserGeometry*>(args->geometryUserPtr);
-  RTCRayHit* rh = reinterpret_cast<RTCRayHit*>(args->rayhit);  // N == 1: rtcIntersect1 only
-  Ray ray = fromRTCRay(rh->ray);
-  RayHit hit;
-  hit.t = rh->ray.tfar;
-  if (!g->intersect(args->primID, ray, hit)) return;
-  rh->ray.tfar = hit.t;
-  rh->hit.u = hit.u;
-  rh->hit.v = hit.v;
-  rh->hit.Ng_x = hit.ng.x; rh->hit.Ng_y = hit.ng.y; rh->hit.Ng_z = hit.ng.z;
-  rh->hit.primID = args->primID;
-  rh->hit.geomID = args->geomID;
-  rh->hit.instID[0] = args->context->instID[0];
+  const unsigned N = args->N;
+  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, N);
+  RTCHitN* hitN = RTCRayHitN_HitN(args->rayhit, N);
+  for (unsigned k = 0; k < N; ++k) {
+    if (!args->valid[k]) continue;
+    RayHit hit;
+    hit.t = RTCRayN_tfar(ray, N, k);
+    if (!g->intersect(args->primID, rayOfLane(ray, N, k), hit)) continue;
+    RTCRayN_tfar(ray, N, k) = hit.t;
+    RTCHitN_u(hitN, N, k) = hit.u;
+    RTCHitN_v(hitN, N, k) = hit.v;
+    RTCHitN_Ng_x(hitN, N, k) = hit.ng.x;
+    RTCHitN_Ng_y(hitN, N, k) = hit.ng.y;
+    RTCHitN_Ng_z(hitN, N, k) = hit.ng.z;
+    RTCHitN_primID(hitN, N, k) = args->primID;
+    RTCHitN_geomID(hitN, N, k) = args->geomID;
+    RTCHitN_instID(hitN, N, k, 0) = args->context->instID[0];
+  }
 }
 
 void userOccluded(const RTCOccludedFunctionNArguments* args) {
-  if (!args->valid[0]) return;
   auto* g = static_cast<const UserGeometry*>(args->geometryUserPtr);
-  RTCRay* r = reinterpret_cast<RTCRay*>(args->ray);
-  if (g->occluded(args->primID, fromRTCRay(*r))) r->tfar = -std::numeric_limits<float>::infinity();
+  const unsigned N = args->N;
+  for (unsigned k = 0; k < N; ++k) {
+    if (!args->valid[k]) continue;
+    if (g->occluded(args->primID, rayOfLane(args->ray, N, k)))
+      RTCRayN_tfar(args->ray, N, k) = -std::numeric_limits<float>::infinity();
+  }
 }
 
 }  // namespace
@@ -312,6 +334,42 @@ bool EmbreeScene::intersect(const Ray& ray, RayHit& hit) const {
   hit.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
   hit.instId = rh.hit.instID[0];
   return true;
+}
+
+void EmbreeScene::intersectPacket(const Ray* rays, int count, RayHit* hits, bool* found) const {
+  alignas(64) RTCRayHit16 packet;
+  alignas(64) int valid[16];
+  for (int k = 0; k < 16; ++k) {
+    valid[k] = k < count && isValidRay(rays[k]) ? -1 : 0;
+    if (!valid[k]) continue;
+    const Ray& r = rays[k];
+    packet.ray.org_x[k] = r.origin.x, packet.ray.org_y[k] = r.origin.y, packet.ray.org_z[k] = r.origin.z;
+    packet.ray.dir_x[k] = r.direction.x, packet.ray.dir_y[k] = r.direction.y, packet.ray.dir_z[k] = r.direction.z;
+    packet.ray.tnear[k] = r.tMin;
+    packet.ray.tfar[k] = r.tMax;
+    packet.ray.time[k] = 0;
+    packet.ray.mask[k] = r.mask;
+    packet.ray.id[k] = 0;
+    packet.ray.flags[k] = 0;
+    packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect16(valid, scene_, &context, &packet);
+  for (int k = 0; k < count; ++k) {
+    found[k] = valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+    if (!found[k]) continue;
+    RayHit& hit = hits[k];
+    hit.t = packet.ray.tfar[k];
+    hit.geomId = packet.hit.geomID[k];
+    hit.primId = packet.hit.primID[k];
+    hit.u = packet.hit.u[k];
+    hit.v = packet.hit.v[k];
+    hit.ng = {packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]};
+    hit.instId = packet.hit.instID[0][k];
+  }
 }
 
 bool EmbreeScene::occluded(const Ray& ray) const {

@@ -83,6 +83,8 @@ class EmbreeScene final : public Accelerator {
   bool intersect(const Ray& ray, RayHit& hit) const override;
   // Any hit in (tMin, tMax).
   bool occluded(const Ray& ray) const override;
+  // rtcIntersect16, with the coherent-rays hint; hits identical to intersect()'s.
+  void intersectPacket(const Ray* rays, int count, RayHit* hits, bool* found) const override;
   std::string describe() const override { return robust_ ? "embree (robust)" : "embree"; }
 
   // A curve's centre and radius at u of segment primId, and their derivative d/du, from

@@ -43,19 +43,23 @@ class AovIntegrator final : public Integrator {
     plainScene_ = &scene;
   }
 
-  CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& differential,
-                     SampleStream&, RayCounters& counters) const override {
+  bool takesTracedCameraRays() const override { return true; }
+
+  CameraSample trace(const Scene& scene, const CameraRay& camera, SampleStream&,
+                     RayCounters& counters) const override {
+    const Ray& cameraRay = camera.ray;
     CameraSample out;
     ++counters.camera;
     if (!isValidRay(cameraRay)) {
       ++counters.invalid;
       return out;
     }
-    // intersectSurface, with the ray copied for cut-outs to move on only after the first
+    // intersectCameraRay, with the ray copied for cut-outs to move on only after the first
     // intersection: a copy made at once would read the ray before the camera's stores to
     // it have completed, a store-forwarding stall on every camera ray.
     RayHit rh;
-    bool hit = scene.accelerator->intersect(cameraRay, rh);
+    bool hit = camera.traced ? camera.found : scene.accelerator->intersect(cameraRay, rh);
+    if (camera.traced && hit) rh = camera.hit;
     Ray ray = cameraRay;
     if (hit && scene.effects.runs(effects::kAlphaCutouts)) hit = continuePastCutouts(scene, ray, rh);
     if (!hit) {
@@ -70,7 +74,7 @@ class AovIntegrator final : public Integrator {
       const Color& albedo = albedo_[rh.geomId];
       return {albedo, 1.0f, albedo, shadingFrame(object, surface, ray).n, scene.camera->depth(surface.p)};
     }
-    ShadedHit shaded = shadeHit(scene, ray, differential, rh);
+    ShadedHit shaded = shadeHit(scene, ray, camera.differential, rh);
     Color albedo = shaded.object->material->diffuse(shaded.sc);
     return {albedo, 1.0f, albedo, shaded.sc.n, scene.camera->depth(shaded.hit.p)};
   }

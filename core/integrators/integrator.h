@@ -14,11 +14,14 @@ class Params;
 // counting costs no shared memory traffic.
 struct RayCounters {
   uint64_t camera = 0, shadow = 0, reflection = 0, refraction = 0, transparency = 0;
-  uint64_t medium = 0;        // rays leaving a scattering event in a medium (path)
-  uint64_t invalid = 0;       // rays rejected before tracing (NaN or empty interval)
-  uint64_t nonFinite = 0;     // samples whose radiance was NaN or Inf (set to zero)
+  uint64_t medium = 0;     // rays leaving a scattering event in a medium (path)
+  uint64_t invalid = 0;    // rays rejected before tracing (NaN or empty interval)
+  uint64_t nonFinite = 0;  // samples whose radiance was NaN or Inf (set to zero)
   RayCounters& operator+=(const RayCounters& o) {
-    camera += o.camera; shadow += o.shadow; reflection += o.reflection; refraction += o.refraction;
+    camera += o.camera;
+    shadow += o.shadow;
+    reflection += o.reflection;
+    refraction += o.refraction;
     transparency += o.transparency;
     medium += o.medium;
     invalid += o.invalid;
@@ -36,6 +39,20 @@ struct CameraSample {
   float depth = 0;
 };
 
+// A camera ray as the renderer hands it to the integrator: the ray, its differentials
+// (invalid unless the analysis runs ray differentials) and, when the renderer traced it
+// already in a packet with its neighbours (Accelerator::intersectPacket), its closest hit in
+// scene.accelerator, alpha cut-outs not yet skipped. Integrators find the first surface
+// through firstCameraHit or intersectCameraRay (core/integrators/visibility.h), which use
+// that hit when there is one.
+struct CameraRay {
+  Ray ray;
+  RayDifferential differential;
+  bool traced = false;  // found and hit hold the packet's result
+  bool found = false;
+  RayHit hit;
+};
+
 class Integrator {
  public:
   virtual ~Integrator() = default;
@@ -51,9 +68,12 @@ class Integrator {
   // Called by render(), once per render before the first tile, after the passes: the
   // scene is built, analysed and its pass results are available.
   virtual void prepare(const Scene&) {}
-  // differential: the neighbouring pixels' rays (texture footprints); may be invalid.
-  virtual CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& differential,
-                             SampleStream& samples, RayCounters& counters) const = 0;
+  virtual CameraSample trace(const Scene& scene, const CameraRay& camera, SampleStream& samples,
+                             RayCounters& counters) const = 0;
+  // True when trace() finds the camera ray's first surface through firstCameraHit or
+  // intersectCameraRay: the renderer then traces camera rays in packets of 16 (4 x 4 pixels
+  // at one sample index), which share Embree's traversal.
+  virtual bool takesTracedCameraRays() const { return false; }
 
   // The keys every integrator shares: type, max_depth (ray segments, camera ray
   // included) and min_contribution. Factories call it first.

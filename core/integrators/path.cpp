@@ -136,35 +136,35 @@ class PathIntegrator final : public Integrator {
     media_ = scene.effects.runs(effects::kMedia);
   }
 
-  CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential& cameraDifferential,
-                     SampleStream& samples, RayCounters& counters) const override {
-    if (media_) return traceInMedia(scene, cameraRay, cameraDifferential, samples, counters);
-    return tracePath<false>(scene, cameraRay, cameraDifferential, samples, counters);  // inlined here
+  bool takesTracedCameraRays() const override { return true; }
+
+  CameraSample trace(const Scene& scene, const CameraRay& camera, SampleStream& samples,
+                     RayCounters& counters) const override {
+    if (media_) return traceInMedia(scene, camera, samples, counters);
+    return tracePath<false>(scene, camera, samples, counters);  // inlined here
   }
 
  private:
   // Boundaries (null surfaces) a path crosses in a row before it is dropped.
   static constexpr int kMaxCrossings = 256;
 
-  [[gnu::noinline]] CameraSample traceInMedia(const Scene& scene, const Ray& cameraRay,
-                                              const RayDifferential& cameraDifferential,
+  [[gnu::noinline]] CameraSample traceInMedia(const Scene& scene, const CameraRay& camera,
                                               SampleStream& samples, RayCounters& counters) const {
-    return tracePath<true>(scene, cameraRay, cameraDifferential, samples, counters);
+    return tracePath<true>(scene, camera, samples, counters);
   }
 
   template <bool kMedia>
-  [[gnu::always_inline]] inline CameraSample tracePath(const Scene& scene, const Ray& cameraRay,
-                                                       const RayDifferential& cameraDifferential,
+  [[gnu::always_inline]] inline CameraSample tracePath(const Scene& scene, const CameraRay& camera,
                                                        SampleStream& samples, RayCounters& counters) const {
     CameraSample out;
     ++counters.camera;
     Color result(0.f), beta(1.f);
     float etaProduct = 1;
-    Ray ray = cameraRay;
+    Ray ray = camera.ray;
     if constexpr (kMedia) ray.medium = scene.cameraMedium;
     // Kept through delta lobes (mirrors, refraction) and null events; a rough or diffuse
     // bounce spreads the footprint beyond what differentials describe: point lookups.
-    RayDifferential differential = cameraDifferential;
+    RayDifferential differential = camera.differential;
     int depth = 1;          // segments traced so far, the current one included
     bool prevDelta = true;  // the camera, or a delta lobe: emitters count fully
     float prevPdf = 0;
@@ -184,7 +184,9 @@ class PathIntegrator final : public Integrator {
       bool found;
       if constexpr (kMedia) {
         const Vec3f start = ray.origin;
-        found = intersectSurfaceOrBoundary(scene, ray, rh);  // stops at null surfaces
+        // stops at null surfaces
+        found = depth == 1 && nulls == 0 && crossings == 0 ? intersectCameraRay(scene, camera, ray, rh, true)
+                                                           : intersectSurfaceOrBoundary(scene, ray, rh);
         if (const Medium* medium = scene.medium(ray.medium)) {
           // The free flight up to the surface (cut-outs skipped on the way move the ray on).
           float tEnd = found ? length(ray.origin + ray.direction * rh.t - start)
@@ -232,7 +234,8 @@ class PathIntegrator final : public Integrator {
           continue;
         }
       } else {
-        found = intersectSurface(scene, ray, rh);
+        found = depth == 1 && nulls == 0 ? intersectCameraRay(scene, camera, ray, rh)
+                                         : intersectSurface(scene, ray, rh);
       }
       if (!found) {
         result += beta * escaped(dir, depth == 1, prevDelta, prevPdf);

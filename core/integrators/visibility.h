@@ -29,23 +29,34 @@ inline bool intersectSurface(const Scene& scene, Ray& ray, RayHit& rh) {
   if (!scene.accelerator->intersect(ray, rh)) return false;
   return !scene.effects.runs(effects::kAlphaCutouts) || continuePastCutouts(scene, ray, rh);
 }
-// A camera ray's first surface, with the ray counted (and counted invalid when Embree could
-// not take it): the bookkeeping any integrator that looks only at the first hit does.
-inline bool firstCameraHit(const Scene& scene, const Ray& cameraRay, RayCounters& counters, Ray& ray,
-                           RayHit& rh) {
-  ++counters.camera;
-  ray = cameraRay;
-  if (!isValidRay(ray)) {
-    ++counters.invalid;
-    return false;
-  }
-  return intersectSurface(scene, ray, rh);
-}
 // As intersectSurface, but null surfaces are hits: integrators that track media see every
 // boundary they cross (path when the analysis runs media, and its shadow rays).
 inline bool intersectSurfaceOrBoundary(const Scene& scene, Ray& ray, RayHit& rh) {
   if (!scene.accelerator->intersect(ray, rh)) return false;
   return !scene.effects.runs(effects::kAlphaCutouts) || continuePastCutouts(scene, ray, rh, true);
+}
+// intersectSurface (or, stopAtNull, intersectSurfaceOrBoundary) for a camera ray: the hit
+// the renderer traced in a packet when it did, else a trace of its own. ray starts as
+// camera.ray (a valid ray).
+inline bool intersectCameraRay(const Scene& scene, const CameraRay& camera, Ray& ray, RayHit& rh,
+                               bool stopAtNull = false) {
+  if (!camera.traced)
+    return stopAtNull ? intersectSurfaceOrBoundary(scene, ray, rh) : intersectSurface(scene, ray, rh);
+  if (!camera.found) return false;
+  rh = camera.hit;
+  return !scene.effects.runs(effects::kAlphaCutouts) || continuePastCutouts(scene, ray, rh, stopAtNull);
+}
+// A camera ray's first surface, with the ray counted (and counted invalid when Embree could
+// not take it): the bookkeeping any integrator that looks only at the first hit does.
+inline bool firstCameraHit(const Scene& scene, const CameraRay& camera, RayCounters& counters, Ray& ray,
+                           RayHit& rh) {
+  ++counters.camera;
+  ray = camera.ray;
+  if (!isValidRay(ray)) {
+    ++counters.invalid;
+    return false;
+  }
+  return intersectCameraRay(scene, camera, ray, rh);
 }
 
 }  // namespace lancer

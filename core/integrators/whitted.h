@@ -49,11 +49,13 @@ class WhittedIntegrator : public Integrator {
     background_ = scene.background;
   }
 
-  CameraSample trace(const Scene& scene, const Ray& ray, const RayDifferential& differential,
-                     SampleStream& samples, RayCounters& counters) const override {
+  bool takesTracedCameraRays() const override { return true; }
+
+  CameraSample trace(const Scene& scene, const CameraRay& camera, SampleStream& samples,
+                     RayCounters& counters) const override {
     CameraSample out;
     ++counters.camera;
-    out.radiance = radiance(scene, ray, differential, samples, counters, &out);
+    out.radiance = radiance(scene, camera, samples, counters, &out);
     return out;
   }
 
@@ -95,14 +97,15 @@ class WhittedIntegrator : public Integrator {
   };
 
   // The radiance along a camera ray; firstHit receives the first hit's AOVs.
-  Color radiance(const Scene& scene, const Ray& ray, const RayDifferential& differential,
-                 SampleStream& samples, RayCounters& counters, CameraSample* firstHit) const {
+  Color radiance(const Scene& scene, const CameraRay& camera, SampleStream& samples, RayCounters& counters,
+                 CameraSample* firstHit) const {
     // One stack per worker thread, kept between samples so that its memory is reused.
     thread_local std::vector<Node> stack;
     const size_t base = stack.size();
     Node node;
     Color value;
-    bool done = start(scene, {ray, differential, 1, Color(1.f)}, samples, counters, firstHit, node, value);
+    bool done = start(scene, {camera.ray, camera.differential, 1, Color(1.f)}, samples, counters, firstHit,
+                      node, value, &camera);
     for (;;) {
       if (!done) {  // node waits for a child: keep it, and start the child
         stack.push_back(std::move(node));
@@ -139,8 +142,9 @@ class WhittedIntegrator : public Integrator {
 
   // Traces a branch and shades its vertex up to its first child. True when the vertex
   // needs no child (value is its radiance); false when `node` holds it, with a child due.
+  // camera: the camera ray's, for the camera branch (its hit may be traced already).
   bool start(const Scene& scene, const Branch& b, SampleStream& samples, RayCounters& counters,
-             CameraSample* firstHit, Node& node, Color& value) const {
+             CameraSample* firstHit, Node& node, Color& value, const CameraRay* camera = nullptr) const {
     Ray ray = b.ray;
     if (!isValidRay(ray)) {
       ++counters.invalid;
@@ -149,7 +153,7 @@ class WhittedIntegrator : public Integrator {
     }
     const Vec3f eye = ray.origin;  // before cut-outs move the ray on
     RayHit rh;
-    if (!intersectSurface(scene, ray, rh)) {
+    if (!(camera ? intersectCameraRay(scene, *camera, ray, rh) : intersectSurface(scene, ray, rh))) {
       value = leaves(ray);
       return true;
     }

@@ -12,6 +12,7 @@
 
 #include "core/effects/core_effects.h"
 #include "core/error.h"
+#include "core/geometry/accelerator.h"
 #include "core/render/film_layer.h"
 #include "core/render/pass_runner.h"
 
@@ -84,6 +85,55 @@ RenderResult render(const RenderScene& scene, const RenderOptions& options, Rend
   });
   result.passSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - passStart).count();
 
+  // The camera ray of a sample of pixel (x, y), from the first dimensions of its stream.
+  const bool differentials = scene.effects.runs(effects::kRayDifferentials);
+  auto makeCameraRay = [&](int x, int y, SampleStream& samples, CameraRay& cr) {
+    Vec2f offset = fs.jitter ? sampleFilter(fs.filter, samples) : Vec2f(0, 0);
+    Vec2f lens = samples.next2D();
+    Vec2f filmPoint{x + 0.5f + offset.x, y + 0.5f + offset.y};
+    cr.ray = camera.generateRay(filmPoint, lens);
+    if (differentials)
+      cr.differential = camera.generateDifferential(filmPoint, lens, cr.ray, differentialScale);
+  };
+  // Camera rays in packets, for integrators that take their traced hits: the tile in blocks
+  // of 4 x 4 pixels, one packet a sample index. Each pixel still takes its samples in order,
+  // so that its sums, and the image, are those of the one-ray loop.
+  const bool packets = integrator.takesTracedCameraRays();
+  const Accelerator& accelerator = *scene.accelerator;
+  auto renderBlocks = [&](int tx, int ty, int txEnd, int tyEnd, RayCounters& local) {
+    constexpr int kBlock = 4;
+    static_assert(kBlock * kBlock == Accelerator::kPacketSize);
+    CameraRay lanes[kBlock * kBlock];
+    SampleStream streams[kBlock * kBlock];
+    Ray rays[kBlock * kBlock];
+    RayHit hits[kBlock * kBlock];
+    bool found[kBlock * kBlock];
+    int px[kBlock * kBlock], py[kBlock * kBlock];
+    for (int by = ty; by < tyEnd; by += kBlock)
+      for (int bx = tx; bx < txEnd; bx += kBlock) {
+        const int bxEnd = std::min(bx + kBlock, txEnd), byEnd = std::min(by + kBlock, tyEnd);
+        for (int s = 0; s < spp; ++s) {
+          int n = 0;
+          for (int y = by; y < byEnd; ++y)
+            for (int x = bx; x < bxEnd; ++x, ++n) {
+              streams[n] = sampler.stream(x, y, uint32_t(s));
+              makeCameraRay(x, y, streams[n], lanes[n]);
+              rays[n] = lanes[n].ray;
+              px[n] = x, py[n] = y;
+            }
+          accelerator.intersectPacket(rays, n, hits, found);
+          for (int k = 0; k < n; ++k) {
+            lanes[k].traced = true;
+            lanes[k].found = found[k];
+            if (found[k]) lanes[k].hit = hits[k];
+            CameraSample cs = integrator.trace(scene, lanes[k], streams[k], local);
+            keepFinite(cs, local);
+            film.add(px[k], py[k], cs);
+          }
+        }
+      }
+  };
+
   auto start = std::chrono::steady_clock::now();
   arena.execute([&] {
     tbb::parallel_for(
@@ -93,22 +143,19 @@ RenderResult render(const RenderScene& scene, const RenderOptions& options, Rend
             if (control.cancel.load(std::memory_order_relaxed)) return;
             int tx = x0 + (tile % tilesX) * kTile, ty = y0 + (tile / tilesX) * kTile;
             int txEnd = std::min(tx + kTile, x1), tyEnd = std::min(ty + kTile, y1);
-            RayDifferential differential;  // stays invalid unless the analysis asks for differentials
-            for (int y = ty; y < tyEnd; ++y)
-              for (int x = tx; x < txEnd; ++x) {
-                for (int s = 0; s < spp; ++s) {
-                  SampleStream samples = sampler.stream(x, y, uint32_t(s));
-                  Vec2f offset = fs.jitter ? sampleFilter(fs.filter, samples) : Vec2f(0, 0);
-                  Vec2f lens = samples.next2D();
-                  Ray ray = camera.generateRay({x + 0.5f + offset.x, y + 0.5f + offset.y}, lens);
-                  if (scene.effects.runs(effects::kRayDifferentials))
-                    differential = camera.generateDifferential({x + 0.5f + offset.x, y + 0.5f + offset.y},
-                                                               lens, ray, differentialScale);
-                  CameraSample cs = integrator.trace(scene, ray, differential, samples, local);
-                  keepFinite(cs, local);
-                  film.add(x, y, cs);
-                }
-              }
+            if (packets)
+              renderBlocks(tx, ty, txEnd, tyEnd, local);
+            else
+              for (int y = ty; y < tyEnd; ++y)
+                for (int x = tx; x < txEnd; ++x)
+                  for (int s = 0; s < spp; ++s) {
+                    SampleStream samples = sampler.stream(x, y, uint32_t(s));
+                    CameraRay cr;
+                    makeCameraRay(x, y, samples, cr);
+                    CameraSample cs = integrator.trace(scene, cr, samples, local);
+                    keepFinite(cs, local);
+                    film.add(x, y, cs);
+                  }
             control.pixelsDone.fetch_add(int64_t(txEnd - tx) * (tyEnd - ty), std::memory_order_relaxed);
           }
         });

@@ -55,6 +55,7 @@ class Sampler {
 
 class SampleStream {
  public:
+  SampleStream() = default;  // independent values under key 0 (a placeholder to assign to)
   // Independent uniform numbers for sample `sampleIndex` of pixel `pixelIndex`.
   SampleStream(uint64_t seed, uint64_t pixelIndex, uint32_t sampleIndex)
       : point_{independentKey(seed, pixelIndex, sampleIndex), 0} {}

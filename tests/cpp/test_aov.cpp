@@ -47,7 +47,9 @@ TEST_CASE("Aov.TextureFreeScenesMatchTheShadingPath") {
         Ray ray = scene->camera->generateRay({x + 0.3f, y + 0.7f}, {0.5f, 0.5f});
         SampleStream samples(0, 0, 0);
         RayCounters counters;
-        CameraSample cs = scene->integrator->trace(*scene, ray, RayDifferential(), samples, counters);
+        CameraRay camera;
+        camera.ray = ray;
+        CameraSample cs = scene->integrator->trace(*scene, camera, samples, counters);
         Ray r = ray;
         RayHit rh;
         if (!intersectSurface(*scene, r, rh)) {

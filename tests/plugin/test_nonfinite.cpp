@@ -40,12 +40,13 @@ class NonFiniteIntegrator final : public Integrator {
 
   bool usesLighting() const override { return false; }
 
-  CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential&, SampleStream&,
+  bool takesTracedCameraRays() const override { return true; }
+  CameraSample trace(const Scene& scene, const CameraRay& camera, SampleStream&,
                      RayCounters& counters) const override {
     CameraSample out;
     Ray ray;
     RayHit rh;
-    if (!firstCameraHit(scene, cameraRay, counters, ray, rh)) return out;
+    if (!firstCameraHit(scene, camera, counters, ray, rh)) return out;
     out.alpha = 1;
     // Only the green channel: one bad channel must be enough to be caught.
     out.radiance = Color(0.5f, radiance_, 0.5f);

@@ -95,12 +95,13 @@ class PassColourIntegrator final : public Integrator {
     if (!r) throw Error(scene.name + ": integrator.pass: no pass named '" + pass_ + "' ran");
     value_ = r->value;
   }
-  CameraSample trace(const Scene& scene, const Ray& cameraRay, const RayDifferential&, SampleStream&,
+  bool takesTracedCameraRays() const override { return true; }
+  CameraSample trace(const Scene& scene, const CameraRay& camera, SampleStream&,
                      RayCounters& counters) const override {
     CameraSample out;
     Ray ray;
     RayHit rh;
-    if (!firstCameraHit(scene, cameraRay, counters, ray, rh)) return out;
+    if (!firstCameraHit(scene, camera, counters, ray, rh)) return out;
     out.alpha = 1;
     out.radiance = value_;
     return out;
