@@ -665,7 +665,7 @@ int main(int argc, char** argv) try {
   }
   std::printf("\n");
   if (ratioBare > 0)
-    std::printf("ratio engine / bare (generate + intersect): %.3f   (target >= 0.8)\n", ratioBare);
+    std::printf("ratio engine / bare (generate + intersect): %.3f   (target >= 1.0)\n", ratioBare);
   if (ratioBareWall > 0)
     std::printf("  the same with render()'s wall time:       %.3f   (includes the film allocation)\n",
                 ratioBareWall);

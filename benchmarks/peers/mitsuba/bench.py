@@ -51,9 +51,13 @@ def cpu_seconds():
 def worker(args):
     import scenes
     scene, base = scenes.load(args.scene)
-    apply_settings(scene, json.loads(args.settings))
+    settings = json.loads(args.settings)
+    apply_settings(scene, settings)
+    sampler = settings.get("sampler")  # None: each renderer's default (lancer zsobol, Mitsuba independent)
     out = {}
     if args.renderer == "lancer":
+        if sampler:
+            scene["film"]["sampler"] = sampler
         import lancer
         t0 = time.perf_counter()
         s = lancer.load(scene, base_dir=base)
@@ -82,7 +86,10 @@ def worker(args):
         mi.set_variant(args.renderer)
         tmp = tempfile.mkdtemp(prefix="lancer-mitsuba-")
         t0 = time.perf_counter()
-        ms = mi.load_dict(to_mitsuba(scene, str(base), tmp))
+        description = to_mitsuba(scene, str(base), tmp)
+        if sampler:
+            description["sensor"]["sampler"]["type"] = sampler
+        ms = mi.load_dict(description)
         out["load_seconds"] = time.perf_counter() - t0
         images, walls, cpus = [], [], []
         seed = int(scene["film"].get("seed", 0))
@@ -102,6 +109,8 @@ def worker(args):
                 walls.append(time.perf_counter() - t0)
                 cpus.append(cpu_seconds() - c0)
             images.append(np.array(img, np.float32)[..., :3])
+        # what it rendered: samplers that need a square or a prime square round spp up
+        out["sample_count"] = int(ms.sensors()[0].sampler().sample_count())
     stack = np.stack(images)
     mean = stack.mean(0)
     np.save(args.output, mean)
@@ -171,6 +180,10 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--scenes", default="cornell,whitted,whitted_box,spheres10k,envmap")
     ap.add_argument("--variants", default="scalar_rgb,llvm_ad_rgb")
+    ap.add_argument("--lancer-samplers", default="zsobol,independent",
+                    help="film.sampler of lancer's timed renders; the first is 'lancer' in the ratios")
+    ap.add_argument("--mitsuba-samplers", default="independent,ldsampler,multijitter,orthogonal",
+                    help="Mitsuba's samplers; each variant is compared at its best")
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--ref-spp", type=int, default=1024)
     ap.add_argument("--chunk-spp", type=int, default=64)
@@ -204,13 +217,16 @@ def main():
                "converged_relative_difference": rel,
                "converged_rmse_between": rmse(ref_l, ref_m, var_l + var_m)}
         timings = {}
-        for renderer in ["lancer"] + variants:
-            path = cache / f"{name}-{renderer}-timed.npy"
+        runs = [("lancer", smp) for smp in args.lancer_samplers.split(",")] + \
+               [(v, smp) for v in variants for smp in args.mitsuba_samplers.split(",")]
+        for renderer, sampler in runs:
+            key = f"{renderer}:{sampler}"
+            path = cache / f"{name}-{renderer}-{sampler}-timed.npy"
             try:
-                t = run_worker(renderer, name, args.spp, settings, path, repeat=args.repeat)
+                t = run_worker(renderer, name, args.spp, dict(settings, sampler=sampler), path, repeat=args.repeat)
             except RuntimeError as e:
-                print(f"  {renderer}: failed: {e}")
-                timings[renderer] = {"error": str(e)}
+                print(f"  {key}: failed: {e}")
+                timings[key] = {"error": str(e)}
                 continue
             img = np.load(path)
             ref, var = (ref_l, var_l) if renderer == "lancer" else (ref_m, var_m)
@@ -218,17 +234,30 @@ def main():
             t["rmse_vs_other_reference"] = rmse(img, ref_m if renderer == "lancer" else ref_l,
                                                 var_m if renderer == "lancer" else var_l)
             t["mean"] = img.reshape(-1, 3).mean(0).tolist()
-            timings[renderer] = t
-            print(f"  {renderer:12s} {t['seconds']:8.3f} s  cpu {t['cpu_seconds']:8.3f} s  RMSE {t['rmse']:.5f}", flush=True)
+            # time to equal error: seconds x MSE is constant for an unbiased estimator
+            t["work"] = t["seconds"] * t["rmse"] ** 2
+            t["cpu_work"] = t["cpu_seconds"] * t["rmse"] ** 2
+            timings[key] = t
+            count = f" ({t['sample_count']} spp)" if t.get("sample_count", args.spp) != args.spp else ""
+            print(f"  {key:26s} {t['seconds']:8.3f} s  cpu {t['cpu_seconds']:8.3f} s  RMSE {t['rmse']:.5f}{count}", flush=True)
         row["renderers"] = timings
-        lt = timings["lancer"]
+        lancer_key = f"lancer:{args.lancer_samplers.split(',')[0]}"
+        lt = timings[lancer_key]
+        row["lancer"] = lancer_key
         for v in variants:
-            if "seconds" in timings.get(v, {}):
-                m = timings[v]
-                row[f"speedup_vs_{v}"] = m["seconds"] / lt["seconds"]
-                row[f"cpu_speedup_vs_{v}"] = m["cpu_seconds"] / lt["cpu_seconds"]
-                # time to equal error: seconds x MSE is constant for an unbiased estimator
-                row[f"efficiency_vs_{v}"] = (m["seconds"] * m["rmse"] ** 2) / (lt["seconds"] * lt["rmse"] ** 2)
+            done = {k: t for k, t in timings.items() if k.startswith(v + ":") and "seconds" in t}
+            if not done or "seconds" not in lt:
+                continue
+            best = min(done, key=lambda k: done[k]["work"])
+            m = done[best]
+            row[f"best_{v}"] = best
+            row[f"speedup_vs_{v}"] = m["seconds"] / lt["seconds"]
+            row[f"cpu_speedup_vs_{v}"] = m["cpu_seconds"] / lt["cpu_seconds"]
+            row[f"efficiency_vs_{v}"] = m["work"] / lt["work"]
+            row[f"cpu_efficiency_vs_{v}"] = m["cpu_work"] / lt["cpu_work"]
+            independent = done.get(f"{v}:independent")
+            if independent:
+                row[f"efficiency_vs_{v}_independent"] = independent["work"] / lt["work"]
         print(f"  converged means: lancer {np.round(mean_l, 5)}, mitsuba {np.round(mean_m, 5)}, "
               f"relative difference {np.round(rel, 4)}", flush=True)
         results.append(row)
@@ -238,18 +267,25 @@ def main():
 
 
 def markdown(results, variants):
-    lines = ["| scene | size | spp | renderer | time (s) | CPU (s) | RMSE | lancer speed-up | at equal error | converged mean diff |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    """One row per renderer and sampler; 'at equal error' is the other's time x MSE over
+    lancer's (its first sampler): how many times longer it takes to reach lancer's error.
+    Each variant's best sampler is in bold."""
+    lines = ["| scene | size | renderer:sampler | time (s) | CPU (s) | RMSE | lancer at equal error (wall; CPU) | converged mean diff |",
+             "| --- | --- | --- | ---: | ---: | ---: | --- | --- |"]
     for r in results:
         diff = ", ".join(f"{100 * d:+.2f}%" for d in r["converged_relative_difference"])
+        lt = r["renderers"][r["lancer"]]
+        best = {r.get(f"best_{v}") for v in variants}
         for name, t in r["renderers"].items():
             if "seconds" not in t:
-                lines.append(f"| {r['scene']} | | | {name} | failed | | | | | |")
+                lines.append(f"| {r['scene']} | | {name} | failed | | | | |")
                 continue
-            sp = "" if name == "lancer" else f"{r[f'speedup_vs_{name}']:.2f}x (CPU {r[f'cpu_speedup_vs_{name}']:.2f}x)"
-            eff = "" if name == "lancer" else f"{r[f'efficiency_vs_{name}']:.2f}x"
-            lines.append(f"| {r['scene']} | {r['width']}x{r['height']} | {r['spp']} | {name} | {t['seconds']:.3f} | "
-                         f"{t['cpu_seconds']:.3f} | {t['rmse']:.5f} | {sp} | {eff} | {diff if name == 'lancer' else ''} |")
+            eff = "" if name == r["lancer"] or "work" not in lt else \
+                f"{t['work'] / lt['work']:.2f}x; {t['cpu_work'] / lt['cpu_work']:.2f}x"
+            label = f"**{name}**" if name in best else name
+            count = f" ({t['sample_count']} spp)" if t.get("sample_count", r["spp"]) != r["spp"] else ""
+            lines.append(f"| {r['scene']} | {r['width']}x{r['height']} | {label}{count} | {t['seconds']:.3f} | "
+                         f"{t['cpu_seconds']:.3f} | {t['rmse']:.5f} | {eff} | {diff if name == r['lancer'] else ''} |")
     return "\n".join(lines) + "\n"
 
 
