@@ -143,7 +143,8 @@ def run_worker(renderer, scene, spp, settings, output, chunks=1, repeat=1, threa
     r = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"{renderer} {scene}: {r.stderr.strip().splitlines()[-1] if r.stderr.strip() else r.returncode}")
-    return json.loads(r.stdout.strip().splitlines()[-1])
+    # the worker's result is its last JSON line (Mitsuba may print warnings after it)
+    return json.loads(next(line for line in reversed(r.stdout.strip().splitlines()) if line.startswith("{")))
 
 
 def scene_hash(name, settings):
