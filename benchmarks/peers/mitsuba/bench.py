@@ -143,8 +143,10 @@ def run_worker(renderer, scene, spp, settings, output, chunks=1, repeat=1, threa
     r = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"{renderer} {scene}: {r.stderr.strip().splitlines()[-1] if r.stderr.strip() else r.returncode}")
-    # the worker's result is its last JSON line (Mitsuba may print warnings after it)
-    return json.loads(next(line for line in reversed(r.stdout.strip().splitlines()) if line.startswith("{")))
+    # the worker's result is its last JSON line (Mitsuba's warnings may end in a colour code
+    # before it, on the same line)
+    line = next(line for line in reversed(r.stdout.strip().splitlines()) if '{"' in line)
+    return json.loads(line[line.index('{"'):])
 
 
 def scene_hash(name, settings):
