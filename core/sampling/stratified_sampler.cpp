@@ -9,7 +9,8 @@
 // inside it, where pi is a pseudo-random permutation of the cells drawn by a hash of (seed,
 // pixel, dimension): the strata are shuffled independently per dimension ("padding"), so
 // the dimensions are not correlated. With a x b > n some cells stay empty; every sample is
-// still uniform over the whole square (unbiased). Jittered sampling's error on smooth 2D
+// still uniform over the whole square (the permutation's rotation makes each sample's cell
+// uniform: unbiased). Jittered sampling's error on smooth 2D
 // integrands falls as n^-1 instead of n^-1/2.
 #include <cmath>
 
@@ -20,27 +21,38 @@ namespace lancer {
 
 namespace {
 
-// A pseudo-random permutation of [0, n) keyed by `key`, evaluated at i (Kensler 2013's
-// construction): a bijection of the k-bit integers, k = ceil(log2 n), made of invertible
-// steps (xor with a constant, multiplication by an odd number, xor-shifts, all modulo 2^k),
-// applied again to any value that falls in [n, 2^k) ("cycle walking") until it lands in
-// [0, n). Following i's cycle of the bijection it must come back to i itself, so it stops.
-uint32_t permutationElement(uint32_t i, uint32_t n, uint64_t key) {
+// Element i of a pseudo-random permutation of [0, n) keyed by p: Kensler's hash-based
+// permutation ("Correlated Multi-Jittered Sampling", Pixar 2013). The steps (xor with the
+// key, multiplication by odd numbers, xor with the value's own bits shifted right, all kept
+// below the mask w = 2^k - 1 >= n - 1) are a bijection of the k-bit integers; a value that
+// falls in [n, 2^k) is mapped again ("cycle walking") until it lands in [0, n): following
+// i's cycle it must come back into [0, n), since i itself is there. The final rotation by
+// the key makes each element exactly uniform over [0, n) as the key varies.
+uint32_t permutationElement(uint32_t i, uint32_t n, uint32_t p) {
   if (n <= 1) return 0;
-  uint32_t mask = n - 1;
-  mask |= mask >> 1, mask |= mask >> 2, mask |= mask >> 4, mask |= mask >> 8, mask |= mask >> 16;
-  const uint32_t k0 = uint32_t(key), k1 = uint32_t(key >> 32) | 1u;
+  uint32_t w = n - 1;
+  w |= w >> 1, w |= w >> 2, w |= w >> 4, w |= w >> 8, w |= w >> 16;
   do {
-    i ^= k0 & mask;
-    i = (i * k1) & mask;
-    i ^= (i & mask) >> 4;
-    i = (i * 0x2c1b3c6du) & mask;  // odd
-    i ^= (i << 3) & mask;
-    i = (i * ((k1 ^ 0x297a2d38u) | 1u)) & mask;
-    i ^= i >> 7;
-    i ^= (k0 >> 16) & mask;
+    i ^= p;
+    i *= 0xe170893du;
+    i ^= p >> 16;
+    i ^= (i & w) >> 4;
+    i ^= p >> 8;
+    i *= 0x0929eb3fu;
+    i ^= p >> 23;
+    i ^= (i & w) >> 1;
+    i *= 1u | p >> 27;
+    i *= 0x6935fa69u;
+    i ^= (i & w) >> 11;
+    i *= 0x74dcb303u;
+    i ^= (i & w) >> 2;
+    i *= 0x9e501cc3u;
+    i ^= (i & w) >> 2;
+    i *= 0xc860a3dfu;
+    i &= w;
+    i ^= i >> 5;
   } while (i >= n);
-  return i;
+  return uint32_t((uint64_t(i) + p) % n);
 }
 
 class StratifiedSampler final : public Sampler {
@@ -56,17 +68,18 @@ class StratifiedSampler final : public Sampler {
   SampleStream stream(int x, int y, uint32_t index) const override {
     SamplePoint point;
     point.key = SampleStream::independentKey(seed_, uint64_t(y) * width_ + uint64_t(x), 0);  // the pixel's
-    point.index = index;
+    point.index = index < strata_ ? index : index % strata_;  // render() asks for index < spp only
     return SampleStream(this, point);
   }
 
   float get1D(const SamplePoint& point, uint32_t dimension) const override {
-    uint32_t cell = permutationElement(uint32_t(point.index), strata_, cellKey(point, dimension));
+    uint32_t cell = permutationElement(uint32_t(point.index), strata_, uint32_t(cellKey(point, dimension)));
     return (float(cell) + jitter(point, dimension)) / float(strata_) * kBelowOne;
   }
 
   Vec2f get2D(const SamplePoint& point, uint32_t dimension) const override {
-    uint32_t cell = permutationElement(uint32_t(point.index), columns_ * rows_, cellKey(point, dimension));
+    uint32_t cell =
+        permutationElement(uint32_t(point.index), columns_ * rows_, uint32_t(cellKey(point, dimension)));
     return {(float(cell % columns_) + jitter(point, dimension)) / float(columns_) * kBelowOne,
             (float(cell / columns_) + jitter(point, dimension + 1)) / float(rows_) * kBelowOne};
   }

@@ -16,12 +16,16 @@
 // a hash). A permutation that depends only on the digits above maps blocks onto blocks, so
 // each pixel still receives a whole net in every dimension, while which net it receives is
 // decorrelated between dimensions (without it, every dimension of a pixel would draw the same
-// Sobol indices and the dimensions would be correlated).
+// Sobol indices and the dimensions would be correlated). The digits of the pixel are
+// permuted with hashes of the seed alone, once a sample; the sample's own digits with hashes
+// of the dimension too.
 //
-// The quality is best at a power-of-two spp; other counts take the first spp of the pixel's
-// block (each point stays uniform: unbiased). The indices are kept to the 32 bits of the
-// sequence: above 2^(32 - k) samples the Morton code covers tiles of 2^((32 - k)/2) pixels a
-// side, and the tile's position goes into the scrambling seeds instead.
+// The quality is best at a power-of-two spp; with other counts each dimension takes spp of
+// the 2^k points of the pixel's block (another subset in each, as the sample's digits are
+// permuted per dimension), each point still uniform: unbiased. The indices are kept to the
+// 32 bits of the sequence: when the image's longer side exceeds 2^floor((32 - k) / 2)
+// pixels, the Morton code covers tiles of that side, and the tile's position goes into the
+// scrambling seeds instead.
 #include <algorithm>
 #include <array>
 
@@ -77,7 +81,8 @@ class ZSobolSampler final : public Sampler {
     // The tile beyond the Morton code's reach (none below 2^(32 - k) samples a side).
     uint64_t tile = (uint64_t(uint32_t(x) >> levels_) << 32) | (uint32_t(y) >> levels_);
     uint64_t key = tile ? mix64(seed_ ^ mix64(tile)) : seed_;
-    uint64_t mortonIndex = (morton << log2Spp_) | index;
+    // render() asks for index < spp <= 2^k only; a larger one is kept off the pixel's bits.
+    uint64_t mortonIndex = (morton << log2Spp_) | (index & ((uint64_t(1) << log2Spp_) - 1));
     // The pixel's digits are permuted once a sample, with the same hashes in every
     // dimension: the pixel draws the same block of indices in each (its samples' order
     // within it is permuted per dimension, and each dimension has its own Owen scramble).

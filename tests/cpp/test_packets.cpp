@@ -1,6 +1,7 @@
 // Camera rays in packets (Accelerator::intersectPacket, rtcIntersect16): the same hits as one
-// ray at a time, on every kind of geometry Embree traces for lancer (triangles, user geometry,
-// curves, instances), coherent or not, with partial and invalid lanes.
+// ray at a time, on triangles, user geometry (core spheres, quadrics) and instances, coherent
+// or not, with partial and invalid lanes. (Curves: every scene of scenes/, hair included,
+// renders bit for bit as before, tests/python/test_bit_identical.py.)
 #include <catch2/catch.hpp>
 
 #include "core/geometry/accelerator.h"

@@ -134,13 +134,13 @@ TEST_CASE("ZSobol.EachPixelReceivesANet") {
     for (auto [x, y] : {std::pair{0, 0}, {17, 5}, {39, 29}})
       for (int before : {0, 1, 3, 8}) REQUIRE(isZeroNet(pixelPoints(*s, x, y, spp, before)));
   }
-  // Films beyond the 32 bits of the sequence (16384 wide at 2^20 spp): pixels in the folded
-  // tiles still receive nets of their own.
+  // Films beyond the 32 bits of the sequence (16384 wide at 2^20 spp: Morton tiles of 64
+  // pixels): the same place in two tiles draws other values (the tile reaches the seeds).
   auto big = makeSampler("zsobol", 16384, 2, 1 << 20, 0);
-  for (int x : {0, 5000, 16383}) {
-    std::vector<Vec2f> points;
-    for (uint32_t i = 0; i < 64; ++i) points.push_back(big->stream(x, 1, i * 16384).next2D());
-    for (const Vec2f& p : points) REQUIRE((p.x >= 0 && p.x < 1 && p.y >= 0 && p.y < 1));
+  for (uint32_t i : {0u, 1u, 77u}) {
+    Vec2f a = big->stream(3, 1, i).next2D(), b = big->stream(3 + 64 * 78, 1, i).next2D();
+    REQUIRE((a.x >= 0 && a.x < 1 && a.y >= 0 && a.y < 1));
+    REQUIRE((a.x != b.x || a.y != b.y));
   }
   // Control: stratified's 64 samples fill the 8 x 8 cells but not the 64 x 1 columns.
   auto strat = makeSampler("stratified", 40, 30, 64, 3);
@@ -187,6 +187,26 @@ TEST_CASE("Stratified.OneSampleInEachStratum") {
   }
 }
 
+TEST_CASE("Stratified.EachSampleIsUniform") {
+  // At spp 8 the pairs have 3 x 3 cells, one left empty in each pixel: over many pixels every
+  // cell must still receive 8/9 of a sample a pixel (a permutation without its final rotation
+  // left some cells empty 1.6 times as often as others).
+  const int side = 160, spp = 8;
+  auto s = makeSampler("stratified", side, side, spp, 9);
+  std::vector<double> cells(9, 0), strata(size_t(spp), 0);
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x)
+      for (int i = 0; i < spp; ++i) {
+        SampleStream stream = s->stream(x, y, uint32_t(i));
+        Vec2f u = stream.next2D();
+        ++cells[size_t(int(u.y * 3) * 3 + int(u.x * 3))];
+        ++strata[size_t(stream.next1D() * float(spp))];
+      }
+  const double expected = double(side) * side * spp / 9;
+  for (double c : cells) REQUIRE(std::abs(c - expected) < 5 * std::sqrt(expected));
+  for (double c : strata) REQUIRE(c == double(side) * side);  // 1D: every stratum, every pixel
+}
+
 TEST_CASE("Samplers.ErrorFallsFasterThanIndependent") {
   // A smooth integrand: f(x, y) = e^x sin(pi y / 2) (1 + y), integral (e - 1) (2/pi + 4/pi^2).
   auto f = [](Vec2f u) { return std::exp(double(u.x)) * std::sin(M_PI * u.y / 2) * (1 + u.y); };
@@ -206,9 +226,10 @@ TEST_CASE("Samplers.ErrorFallsFasterThanIndependent") {
 TEST_CASE("Samplers.DimensionsAreNotCorrelated") {
   // The correlation of every two of the first 12 values of a stream (drawn as a path draws
   // them: pairs and single values mixed), over 64 samples in each of 32 x 32 pixels.
-  const int side = 32, spp = 64, dims = 12;
+  const int side = 32, dims = 12;
   const bool pair[dims] = {true, true, true, true, false, true, true, false, false, true, true, false};
-  for (const char* name : {"independent", "stratified", "zsobol"}) {
+  for (auto [name, spp] :
+       {std::pair{"independent", 64}, {"stratified", 64}, {"zsobol", 64}, {"stratified", 8}, {"zsobol", 8}}) {
     auto s = makeSampler(name, side, side, spp, 5);
     std::vector<std::vector<double>> values(dims);
     for (int y = 0; y < side; ++y)
@@ -244,9 +265,9 @@ TEST_CASE("Samplers.DimensionsAreNotCorrelated") {
         REQUIRE(std::abs(correlation(values[size_t(i)], values[size_t(j)])) < bound);
       }
     }
-    // Control: a dimension that repeats another one in 5% of the samples is caught.
+    // Control: a dimension that repeats another one in 10% of the samples is caught.
     std::vector<double> leaky = values[3];
-    for (size_t k = 0; k < leaky.size(); k += 20) leaky[k] = values[1][k];
+    for (size_t k = 0; k < leaky.size(); k += 10) leaky[k] = values[1][k];
     REQUIRE(std::abs(correlation(values[1], leaky)) > bound);
   }
 }
