@@ -40,10 +40,12 @@ inline bool intersectSurfaceOrBoundary(const Scene& scene, Ray& ray, RayHit& rh)
 // camera.ray (a valid ray).
 inline bool intersectCameraRay(const Scene& scene, const CameraRay& camera, Ray& ray, RayHit& rh,
                                bool stopAtNull = false) {
-  if (!camera.traced)
-    return stopAtNull ? intersectSurfaceOrBoundary(scene, ray, rh) : intersectSurface(scene, ray, rh);
-  if (!camera.found) return false;
-  rh = camera.hit;
+  if (camera.traced) {
+    if (!camera.found) return false;
+    rh = camera.hit;
+  } else if (!scene.accelerator->intersect(ray, rh)) {
+    return false;
+  }
   return !scene.effects.runs(effects::kAlphaCutouts) || continuePastCutouts(scene, ray, rh, stopAtNull);
 }
 // A camera ray's first surface, with the ray counted (and counted invalid when Embree could

@@ -173,15 +173,10 @@ void readFilm(const Params& p, RenderScene& scene, BuildContext& context) {
                          std::to_string(film.width) + " x " + std::to_string(film.height) + ")" + got);
     film.hasCrop = true;
   }
-  if (p.has("sampler")) {
-    scene.sampler = context.createNamed<Sampler>(TypeCategory::Sampler, p, "sampler");
-    film.sampler = p.string("sampler");
-  } else {
-    Json fallback = Json::object({{"sampler", kDefaultSampler}});
-    scene.sampler =
-        context.createNamed<Sampler>(TypeCategory::Sampler, Params(fallback, p.file(), "film"), "sampler");
-    film.sampler = kDefaultSampler;
-  }
+  Json fallback = Json::object({{"sampler", kDefaultSampler}});
+  const Params named = p.has("sampler") ? p : Params(fallback, p.file(), "film");  // copies share read keys
+  scene.sampler = context.createNamed<Sampler>(TypeCategory::Sampler, named, "sampler");
+  film.sampler = named.string("sampler");
   p.finish();
 }
 

@@ -108,19 +108,16 @@ RenderResult render(const RenderScene& scene, const RenderOptions& options, Rend
     Ray rays[kBlock * kBlock];
     RayHit hits[kBlock * kBlock];
     bool found[kBlock * kBlock];
-    int px[kBlock * kBlock], py[kBlock * kBlock];
     for (int by = ty; by < tyEnd; by += kBlock)
       for (int bx = tx; bx < txEnd; bx += kBlock) {
-        const int bxEnd = std::min(bx + kBlock, txEnd), byEnd = std::min(by + kBlock, tyEnd);
+        // Lane k is pixel (bx + k % w, by + k / w) of the block's w x h.
+        const int w = std::min(kBlock, txEnd - bx), n = w * std::min(kBlock, tyEnd - by);
         for (int s = 0; s < spp; ++s) {
-          int n = 0;
-          for (int y = by; y < byEnd; ++y)
-            for (int x = bx; x < bxEnd; ++x, ++n) {
-              streams[n] = sampler.stream(x, y, uint32_t(s));
-              makeCameraRay(x, y, streams[n], lanes[n]);
-              rays[n] = lanes[n].ray;
-              px[n] = x, py[n] = y;
-            }
+          for (int k = 0; k < n; ++k) {
+            streams[k] = sampler.stream(bx + k % w, by + k / w, uint32_t(s));
+            makeCameraRay(bx + k % w, by + k / w, streams[k], lanes[k]);
+            rays[k] = lanes[k].ray;
+          }
           accelerator.intersectPacket(rays, n, hits, found);
           for (int k = 0; k < n; ++k) {
             lanes[k].traced = true;
@@ -128,7 +125,7 @@ RenderResult render(const RenderScene& scene, const RenderOptions& options, Rend
             if (found[k]) lanes[k].hit = hits[k];
             CameraSample cs = integrator.trace(scene, lanes[k], streams[k], local);
             keepFinite(cs, local);
-            film.add(px[k], py[k], cs);
+            film.add(bx + k % w, by + k / w, cs);
           }
         }
       }

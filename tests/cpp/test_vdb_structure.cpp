@@ -72,15 +72,11 @@ TEST_CASE("VdbStructure.LengthsPastTheEnd") {
   CHECK(vdbStructureProblem(withU32(cloud, 0x41, huge)) ==
         "grid 1's descriptor: its name of 2147483647 bytes where 111842 remain");
   // The reader says it in one line, before OpenVDB reads (and allocates) anything.
-  try {
-    readVdbGrids(withU32(cloud, 0x8e, huge), "cloud.vdb", {{"density", "density_grid"}});
-    FAIL("no error");
-  } catch (const Error& e) {
-    CHECK(std::string(e.what()) ==
-          "cloud.vdb: the OpenVDB file is truncated or corrupt: grid 'density''s metadata: a name of "
-          "2147483647 bytes where "
-          "111765 remain");
-  }
+  CHECK_THROWS_MATCHES(
+      readVdbGrids(withU32(cloud, 0x8e, huge), "cloud.vdb", {{"density", "density_grid"}}), Error,
+      Catch::Matchers::Message("cloud.vdb: the OpenVDB file is truncated or corrupt: grid "
+                               "'density''s metadata: a name of 2147483647 bytes where 111765 "
+                               "remain"));
   // Control: the intact file reads.
   CHECK(readVdbGrids(cloud, "cloud.vdb", {{"density", "density_grid"}}).size() == 1);
   // A file cut inside the header.
