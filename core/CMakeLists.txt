@@ -15,5 +15,9 @@ set_target_properties(lancer_core PROPERTIES OUTPUT_NAME lancer_core)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/color/config.ocio
                ${CMAKE_BINARY_DIR}/lib/lancer/ocio/config.ocio COPYONLY)
 
-add_executable(lancer cli/main.cpp cli/progress.cpp)
+add_executable(lancer cli/main.cpp cli/progress.cpp cli/python_forward.cpp)
 target_link_libraries(lancer PRIVATE lancer_core CLI11::CLI11)
+# `lancer batch` runs lancer.batch with this interpreter unless LANCER_PYTHON is set at run
+# time or a python3 sits beside the executable (core/cli/python_forward.h).
+set(LANCER_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "the Python that lancer batch runs")
+target_compile_definitions(lancer PRIVATE LANCER_CONFIGURED_PYTHON="${LANCER_PYTHON}")

@@ -19,6 +19,14 @@ class Error : public std::runtime_error {
   static std::string printable(std::string text);
 };
 
+// An error a file reader found about another scene key than the one naming the file
+// (a grid name missing from a .vdb file is the "density_grid" key's error).
+class KeyedError : public Error {
+ public:
+  KeyedError(const std::string& message, std::string keyName) : Error(message), key(std::move(keyName)) {}
+  std::string key;
+};
+
 // A token of a file as shown in a message: in single quotes, cut short and made
 // printable, because a corrupt (or binary) file can hand a reader arbitrarily long runs
 // of arbitrary bytes, and a message must stay one readable line.

@@ -10,11 +10,14 @@
 #include <atomic>
 #include <chrono>
 #include <thread>
+#include <variant>
 
 #include "core/bench/accuracy.h"
 #include "core/error.h"
 #include "core/image/image_io.h"
+#include "core/loader/animation.h"
 #include "core/loader/scene_loader.h"
+#include "core/plugin/asset_cache.h"
 #include "core/plugin/memory_budget.h"
 #include "core/render/output.h"
 #include "core/render/renderer.h"
@@ -55,7 +58,8 @@ py::dict renderScene(PyScene& self, int spp, int threads, py::object progress) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
         py::gil_scoped_acquire acquire;
         if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-        if (!progress.is_none()) progress(double(control.pixelsDone) / std::max<int64_t>(1, control.pixelsTotal));
+        if (!progress.is_none())
+          progress(double(control.pixelsDone) / std::max<int64_t>(1, control.pixelsTotal));
       }
     } catch (...) {
       control.cancel = true;
@@ -143,69 +147,132 @@ PYBIND11_MODULE(_lancer, m) {
       },
       py::arg("text"), py::arg("name"), py::arg("base_dir"),
       py::arg("overrides") = std::vector<std::string>{}, py::arg("max_memory") = 0);
-  m.def("bench_accuracy", [](const std::string& path, const std::vector<std::string>& integrators,
-                             const std::vector<int>& spp, const std::vector<int>& maxDepth,
-                             const std::vector<double>& minContribution, int referenceSpp, int referenceMaxDepth,
-                             double scale, int threads, const std::string& outDir,
-                             const std::vector<std::string>& overrides, py::object log) {
-    AccuracySweep sweep;
-    sweep.integrators = integrators;
-    sweep.spp = spp;
-    sweep.maxDepth = maxDepth;
-    sweep.minContribution = minContribution;
-    sweep.referenceSpp = referenceSpp;
-    sweep.referenceMaxDepth = referenceMaxDepth;
-    sweep.scale = scale;
-    sweep.threads = threads;
-    sweep.outDir = outDir;
-    sweep.overrides = overrides;
-    AccuracyResult r;
-    {
-      py::gil_scoped_release release;
-      r = runAccuracySweep(path, sweep, [&](const std::string& line) {
-        py::gil_scoped_acquire acquire;
-        if (!log.is_none()) log(line);
-      });
-    }
-    py::list rows;
-    for (const AccuracyRow& row : r.rows) {
-      py::dict d;
-      d["integrator"] = row.integrator;
-      d["spp"] = row.spp;
-      d["max_depth"] = row.maxDepth;
-      d["min_contribution"] = row.minContribution;
-      d["seconds"] = row.seconds;
-      d["rmse"] = row.rmse;
-      d["relative_rmse"] = row.relativeRmse;
-      d["rmse_over_mean"] = row.rmseOverMean;
-      d["mean_bias"] = row.meanBias;
-      d["rays"] = row.rays;
-      d["pareto"] = row.pareto;
-      rows.append(d);
-    }
+  m.def(
+      "bench_accuracy",
+      [](const std::string& path, const std::vector<std::string>& integrators, const std::vector<int>& spp,
+         const std::vector<int>& maxDepth, const std::vector<double>& minContribution, int referenceSpp,
+         int referenceMaxDepth, double scale, int threads, const std::string& outDir,
+         const std::vector<std::string>& overrides, py::object log) {
+        AccuracySweep sweep;
+        sweep.integrators = integrators;
+        sweep.spp = spp;
+        sweep.maxDepth = maxDepth;
+        sweep.minContribution = minContribution;
+        sweep.referenceSpp = referenceSpp;
+        sweep.referenceMaxDepth = referenceMaxDepth;
+        sweep.scale = scale;
+        sweep.threads = threads;
+        sweep.outDir = outDir;
+        sweep.overrides = overrides;
+        AccuracyResult r;
+        {
+          py::gil_scoped_release release;
+          r = runAccuracySweep(path, sweep, [&](const std::string& line) {
+            py::gil_scoped_acquire acquire;
+            if (!log.is_none()) log(line);
+          });
+        }
+        py::list rows;
+        for (const AccuracyRow& row : r.rows) {
+          py::dict d;
+          d["integrator"] = row.integrator;
+          d["spp"] = row.spp;
+          d["max_depth"] = row.maxDepth;
+          d["min_contribution"] = row.minContribution;
+          d["seconds"] = row.seconds;
+          d["rmse"] = row.rmse;
+          d["relative_rmse"] = row.relativeRmse;
+          d["rmse_over_mean"] = row.rmseOverMean;
+          d["mean_bias"] = row.meanBias;
+          d["rays"] = row.rays;
+          d["pareto"] = row.pareto;
+          rows.append(d);
+        }
+        py::dict out;
+        out["rows"] = rows;
+        out["csv"] = r.csvPath;
+        out["markdown"] = r.markdownPath;
+        out["plot"] = r.plotPath;
+        out["reference"] = r.referencePath;
+        out["reference_cached"] = r.referenceCached;
+        out["reference_noise"] = r.referenceNoise;
+        out["width"] = r.width;
+        out["height"] = r.height;
+        return out;
+      },
+      py::arg("path"), py::arg("integrators"), py::arg("spp"), py::arg("max_depth"),
+      py::arg("min_contribution"), py::arg("reference_spp"), py::arg("reference_max_depth"), py::arg("scale"),
+      py::arg("threads"), py::arg("out_dir"), py::arg("overrides"), py::arg("log") = py::none());
+  m.def(
+      "read_image",
+      [](const std::string& path) {
+        ImageChannels image = readImage(path);
+        size_t nc = image.channelNames.size();
+        py::array_t<float> out(std::vector<py::ssize_t>{image.height, image.width, py::ssize_t(nc)});
+        std::copy(image.pixels.begin(), image.pixels.end(), out.mutable_data());
+        return py::make_tuple(out, image.channelNames);
+      },
+      py::arg("path"));
+  // Every channel and the scalar metadata, for merging the tiles of a batch render.
+  m.def(
+      "read_exr",
+      [](const std::string& path) {
+        ImageChannels image = readImage(path);
+        py::array_t<float> out(
+            std::vector<py::ssize_t>{image.height, image.width, py::ssize_t(image.channelNames.size())});
+        std::copy(image.pixels.begin(), image.pixels.end(), out.mutable_data());
+        py::dict attributes;
+        for (const ImageAttribute& a : image.attributes)
+          std::visit([&](const auto& v) { attributes[py::str(a.name)] = v; }, a.value);
+        return py::make_tuple(out, image.channelNames, attributes);
+      },
+      py::arg("path"));
+  m.def(
+      "write_exr",
+      [](py::array_t<float, py::array::c_style | py::array::forcecast> array,
+         const std::vector<std::string>& names, const py::dict& attributes, const std::string& path) {
+        if (array.ndim() != 3 || size_t(array.shape(2)) != names.size())
+          throw Error(path + ": expected an H x W x C float array with C channel names");
+        ImageChannels image;
+        image.width = int(array.shape(1));
+        image.height = int(array.shape(0));
+        image.channelNames = names;
+        image.pixels.assign(array.data(), array.data() + array.size());
+        for (const auto& [key, value] : attributes) {
+          std::string name = py::cast<std::string>(key);
+          if (py::isinstance<py::bool_>(value) || py::isinstance<py::int_>(value))
+            image.attributes.push_back({name, py::cast<int>(value)});
+          else if (py::isinstance<py::float_>(value))
+            image.attributes.push_back({name, py::cast<float>(value)});
+          else
+            image.attributes.push_back({name, py::cast<std::string>(py::str(value))});
+        }
+        py::gil_scoped_release release;
+        writeExr(image, path);  // atomic: a temporary, then a rename
+      },
+      py::arg("array"), py::arg("names"), py::arg("attributes"), py::arg("path"));
+  // Files read and reused by the process's asset cache, per kind (core/plugin/asset_cache.h).
+  m.def("asset_counts", [] {
     py::dict out;
-    out["rows"] = rows;
-    out["csv"] = r.csvPath;
-    out["markdown"] = r.markdownPath;
-    out["plot"] = r.plotPath;
-    out["reference"] = r.referencePath;
-    out["reference_cached"] = r.referenceCached;
-    out["reference_noise"] = r.referenceNoise;
-    out["width"] = r.width;
-    out["height"] = r.height;
+    for (const auto& [kind, c] : AssetCache::global().counts())
+      out[py::str(kind)] = py::dict(py::arg("loads") = c.loads, py::arg("reuses") = c.reuses);
     return out;
-  }, py::arg("path"), py::arg("integrators"), py::arg("spp"), py::arg("max_depth"), py::arg("min_contribution"),
-     py::arg("reference_spp"), py::arg("reference_max_depth"), py::arg("scale"), py::arg("threads"),
-     py::arg("out_dir"), py::arg("overrides"), py::arg("log") = py::none());
-  m.def("read_image", [](const std::string& path) {
-    ImageChannels image = readImage(path);
-    size_t nc = image.channelNames.size();
-    py::array_t<float> out(std::vector<py::ssize_t>{image.height, image.width, py::ssize_t(nc)});
-    std::copy(image.pixels.begin(), image.pixels.end(), out.mutable_data());
-    return py::make_tuple(out, image.channelNames);
-  }, py::arg("path"));
-  m.def("write_image", [](py::array_t<float, py::array::c_style | py::array::forcecast> array, const std::string& path) {
-    if (array.ndim() != 3 || array.shape(2) != 3) throw Error(path + ": expected an H x W x 3 float array");
-    writeRgbImage(array.data(), int(array.shape(1)), int(array.shape(0)), path);
-  }, py::arg("array"), py::arg("path"));
+  });
+  m.def("clear_asset_cache", [] { AssetCache::global().clear(); });
+  // The animation's frame range of scene JSON text (core/loader/animation.h).
+  m.def(
+      "animation_frames",
+      [](const std::string& text, const std::string& name) {
+        FrameRange r = animationFrames(parseJsonText(text, name), name);
+        return py::make_tuple(r.first, r.last);
+      },
+      py::arg("text"), py::arg("name"));
+  m.def(
+      "write_image",
+      [](py::array_t<float, py::array::c_style | py::array::forcecast> array, const std::string& path) {
+        if (array.ndim() != 3 || array.shape(2) != 3)
+          throw Error(path + ": expected an H x W x 3 float array");
+        writeRgbImage(array.data(), int(array.shape(1)), int(array.shape(0)), path);
+      },
+      py::arg("array"), py::arg("path"));
 }

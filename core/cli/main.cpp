@@ -4,6 +4,8 @@
 //   1,4,16,64] [--max-depth 2,3,5,8]
 //        [--min-contribution 0,0.01,0.1] [--integrators whitted,path] [--reference-spp N]
 //        [--reference-max-depth N] [--scale F] [--threads N] [--set KEY=VALUE ...]
+//   lancer batch SCENE --frames 0-7 --workers 2 -o DIR [--tiles 4x4] [--scheduler ADDRESS] [--set ...]
+//        (python -m lancer.batch: frames or tiles on Dask, docs/batch.md)
 // Exit codes: 0 success (and --help), 1 error (one line on stderr, command-line errors
 // included), 128 + N when `render` is stopped by signal N: 130 SIGINT, 143 SIGTERM,
 // 129 SIGHUP (no output file is left).
@@ -25,6 +27,7 @@
 
 #include "core/bench/accuracy.h"
 #include "core/cli/progress.h"
+#include "core/cli/python_forward.h"
 #include "core/error.h"
 #include "core/loader/scene_loader.h"
 #include "core/plugin/memory_budget.h"
@@ -115,12 +118,15 @@ std::vector<T> parseList(const std::string& text, const char* option) {
     try {
       size_t used = 0;
       T v;
-      if constexpr (std::is_same_v<T, int>) v = std::stoi(item, &used);
-      else v = std::stod(item, &used);
+      if constexpr (std::is_same_v<T, int>)
+        v = std::stoi(item, &used);
+      else
+        v = std::stod(item, &used);
       if (used != item.size()) throw std::invalid_argument(item);
       out.push_back(v);
     } catch (const std::exception&) {
-      throw lancer::Error(std::string(option) + ": expected a comma-separated list of numbers, got '" + text + "'");
+      throw lancer::Error(std::string(option) + ": expected a comma-separated list of numbers, got '" + text +
+                          "'");
     }
   }
   if (out.empty()) throw lancer::Error(std::string(option) + ": empty list");
@@ -169,6 +175,9 @@ std::string parseErrorLine(const CLI::ParseError& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Subcommands in Python: everything after the name goes to the module.
+  if (argc >= 2 && std::string(argv[1]) == "batch")
+    return lancer::runPythonModule("lancer.batch", argc - 2, argv + 2);
   CLI::App app{"lancer: a plugin-based ray tracing engine on Embree"};
   app.require_subcommand(1);
   std::string scenePath;
@@ -188,7 +197,8 @@ int main(int argc, char** argv) {
 
   auto* render = app.add_subcommand("render", "render a scene to an image");
   render->add_option("scene", scenePath, "scene file (JSON)")->required();
-  render->add_option("-o,--output", paths.image, "output image: .exr (all channels) or .png/.jpg")->required();
+  render->add_option("-o,--output", paths.image, "output image: .exr (all channels) or .png/.jpg")
+      ->required();
   render->add_option("--preview", paths.preview, "also write a display preview (.png/.jpg)");
   render->add_option("--report", paths.report, "report path (default: OUTPUT with .report.json)");
   render->add_option("--spp", spp, "samples per pixel (overrides film.spp)")->check(positive);
@@ -197,6 +207,8 @@ int main(int argc, char** argv) {
   render->add_option("--set", overrides, "override a scene value, e.g. film.width=256");
   frameOptions.push_back(render->add_option("--frame", frame, frameHelp)->check(nonNegative));
 
+  // Listed for --help only: main() hands `batch` to Python before parsing.
+  app.add_subcommand("batch", "render frames or tiles on Dask (lancer batch --help; docs/batch.md)");
   auto* info = app.add_subcommand("info", "print the scene analysis and report without rendering");
   info->add_option("scene", scenePath, "scene file (JSON)")->required();
   info->add_option("--set", overrides, "override a scene value, e.g. film.width=256");
@@ -205,9 +217,11 @@ int main(int argc, char** argv) {
 
   auto* bench = app.add_subcommand("bench", "benchmarks");
   bench->require_subcommand(1);
-  auto* accuracy = bench->add_subcommand("accuracy", "error against time over spp, max_depth, min_contribution and integrator");
+  auto* accuracy = bench->add_subcommand(
+      "accuracy", "error against time over spp, max_depth, min_contribution and integrator");
   lancer::AccuracySweep sweep;
-  std::string sppList = "1,4,16,64", depthList = "2,3,5,8", mcList = "0,0.01,0.1", integratorList = "whitted,path";
+  std::string sppList = "1,4,16,64", depthList = "2,3,5,8", mcList = "0,0.01,0.1",
+              integratorList = "whitted,path";
   accuracy->add_option("scene", scenePath, "scene file (JSON)")->required();
   accuracy->add_option("--out", sweep.outDir, "output folder (CSV, markdown, PNG, cache/)");
   accuracy->add_option("--spp", sppList, "samples per pixel to sweep (comma-separated)");
@@ -272,7 +286,8 @@ int main(int argc, char** argv) {
       auto result = lancer::runAccuracySweep(scenePath, sweep, [](const std::string& line) {
         std::fprintf(stderr, "lancer: %s\n", line.c_str());
       });
-      std::printf("%s\n%s\n%s\n", result.csvPath.c_str(), result.markdownPath.c_str(), result.plotPath.c_str());
+      std::printf("%s\n%s\n%s\n", result.csvPath.c_str(), result.markdownPath.c_str(),
+                  result.plotPath.c_str());
       return 0;
     }
     auto scene = lancer::loadSceneFile(scenePath, overrides, maxMemory);

@@ -13,8 +13,9 @@ namespace {
 void checkIndices(const Params& params, const MeshData& mesh) {
   for (size_t i = 0; i < mesh.indices.size(); ++i)
     if (mesh.indices[i] >= mesh.positions.size())
-      params.fail("indices", "index " + std::to_string(mesh.indices[i]) + " at position " + std::to_string(i) +
-                                 " is out of range (" + std::to_string(mesh.positions.size()) + " vertices)");
+      params.fail("indices", "index " + std::to_string(mesh.indices[i]) + " at position " +
+                                 std::to_string(i) + " is out of range (" +
+                                 std::to_string(mesh.positions.size()) + " vertices)");
 }
 
 std::vector<Vec3f> readTriples(const Params& params, const std::string& key, size_t expectedCount) {
@@ -24,7 +25,8 @@ std::vector<Vec3f> readTriples(const Params& params, const std::string& key, siz
     params.fail(key, "expected " + std::to_string(expectedCount) + " entries (one per vertex), got " +
                          std::to_string(v.size() / 3));
   std::vector<Vec3f> out(v.size() / 3);
-  for (size_t i = 0; i < out.size(); ++i) out[i] = Vec3f(float(v[3 * i]), float(v[3 * i + 1]), float(v[3 * i + 2]));
+  for (size_t i = 0; i < out.size(); ++i)
+    out[i] = Vec3f(float(v[3 * i]), float(v[3 * i + 1]), float(v[3 * i + 2]));
   return out;
 }
 
@@ -33,13 +35,17 @@ std::unique_ptr<Shape> makeMesh(const Params& params, BuildContext& context) {
   std::string description;
   if (params.has("file")) {
     if (params.has("vertices")) params.fail("vertices", "give either 'file' or inline 'vertices', not both");
-    mesh = context.readFile(
-        params, "file", [&](const auto& path) { return loadMeshFile(path.string(), params.string("file")); });
+    // A copy of the parsed file (kept by the AssetCache for the next scene naming it).
+    mesh = *context.readAsset<MeshData>(
+        params, "file", "mesh", "",
+        [&](const auto& path) { return loadMeshFile(path.string(), params.string("file")); },
+        [](const MeshData& m) { return vectorBytes(m.positions, m.normals, m.uvs, m.indices); });
     description = "mesh '" + params.string("file") + "'";
   } else {
     mesh.positions = readTriples(params, "vertices", 0);
     std::vector<double> idx = params.numbers("indices");
-    if (idx.size() % 3 != 0 || idx.empty()) params.fail("indices", "expected a non-empty flat list of triangle index triples");
+    if (idx.size() % 3 != 0 || idx.empty())
+      params.fail("indices", "expected a non-empty flat list of triangle index triples");
     for (double d : idx) {
       if (d < 0 || d != std::floor(d)) params.fail("indices", "expected non-negative integers");
       mesh.indices.push_back(uint32_t(d));
@@ -50,7 +56,8 @@ std::unique_ptr<Shape> makeMesh(const Params& params, BuildContext& context) {
       std::vector<double> uv = params.numbers("uvs");
       if (uv.size() != 2 * mesh.positions.size())
         params.fail("uvs", "expected " + std::to_string(mesh.positions.size()) + " (u, v) pairs");
-      for (size_t i = 0; i < mesh.positions.size(); ++i) mesh.uvs.push_back({float(uv[2 * i]), float(uv[2 * i + 1])});
+      for (size_t i = 0; i < mesh.positions.size(); ++i)
+        mesh.uvs.push_back({float(uv[2 * i]), float(uv[2 * i + 1])});
     }
     description = "inline mesh";
   }
@@ -61,7 +68,8 @@ std::unique_ptr<Shape> makeMesh(const Params& params, BuildContext& context) {
 // Appends the parallelogram corner, +edgeU, +edgeU+edgeV, +edgeV with (u,v) along the edges.
 void appendQuad(MeshData& mesh, const Vec3f& corner, const Vec3f& edgeU, const Vec3f& edgeV) {
   uint32_t base = uint32_t(mesh.positions.size());
-  mesh.positions.insert(mesh.positions.end(), {corner, corner + edgeU, corner + edgeU + edgeV, corner + edgeV});
+  mesh.positions.insert(mesh.positions.end(),
+                        {corner, corner + edgeU, corner + edgeU + edgeV, corner + edgeV});
   mesh.uvs.insert(mesh.uvs.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 1}});
   Vec3f n = normalize(cross(edgeU, edgeV));
   mesh.normals.insert(mesh.normals.end(), {n, n, n, n});
@@ -79,8 +87,8 @@ std::unique_ptr<Shape> makeQuad(const Params& params, BuildContext&) {
 std::unique_ptr<Shape> makeBox(const Params& params, BuildContext&) {
   Vec3f lo = params.vec3("min"), hi = params.vec3("max");
   if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
-    params.fail("max", "expected max > min on every axis, got min " + describeJson(params.raw("min")) + " and max " +
-                           describeJson(params.raw("max")));
+    params.fail("max", "expected max > min on every axis, got min " + describeJson(params.raw("min")) +
+                           " and max " + describeJson(params.raw("max")));
   Vec3f s = hi - lo;
   Vec3f x{s.x, 0, 0}, y{0, s.y, 0}, z{0, 0, s.z};
   MeshData mesh;

@@ -113,13 +113,14 @@ std::unique_ptr<Light> makeEnvironment(const Params& params, BuildContext& conte
   if (hasRadiance) {
     light = std::make_unique<EnvironmentLight>(params.color("radiance") * scale);
   } else {
-    std::filesystem::path path;
-    ImageChannels image = context.readFile(params, "file", [&](const std::filesystem::path& resolved) {
-      path = resolved;
-      return readImage(resolved.string());
-    });
+    std::shared_ptr<const ImageChannels> cached = context.readAsset<ImageChannels>(
+        params, "file", "image", "",
+        [&](const std::filesystem::path& resolved) { return readImage(resolved.string()); },
+        [](const ImageChannels& i) { return vectorBytes(i.pixels); });
+    const ImageChannels& image = *cached;
     size_t nc = image.channelNames.size();
-    if (image.width < 1 || image.height < 1 || nc == 0) params.fail("file", path.string() + ": empty image");
+    if (image.width < 1 || image.height < 1 || nc == 0)
+      params.fail("file", params.string("file") + ": empty image");
     // R, G, B by name when present, else the first three channels (grey for one channel).
     int index[3] = {0, nc > 1 ? 1 : 0, nc > 2 ? 2 : 0};
     const char* names[3] = {"R", "G", "B"};

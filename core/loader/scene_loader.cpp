@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/integrators/integrator.h"
 #include "core/lights/area_light.h"
+#include "core/loader/animation.h"
 #include "core/media/media_params.h"
 #include "core/plugin/build_context.h"
 #include "core/sampling/sample_stream.h"
@@ -194,6 +195,7 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
                               ", this lancer reads version " + std::to_string(kSceneFormatVersion));
   }
   context.setFrame(root.integer("frame", 0, 0));
+  root.ignore("animation");  // already applied (core/loader/animation.h)
   scene.frame = context.frame();
   requireTypes(root, scene);
   timer.end("plugins");
@@ -377,6 +379,7 @@ void build(const Json& json, RenderScene& scene, BuildContext& context, PhaseTim
   scene.imagePasses = context.takeImagePasses();
   root.finish();
   scene.notes = context.notes();
+  scene.assets = context.assets();
   scene.inputFiles = context.resolvedFiles();
   timer.end("build");
 
@@ -405,34 +408,7 @@ void applyOverride(nlohmann::ordered_json& json, const std::string& assignment) 
   } catch (const nlohmann::json::exception&) {
     value = text;  // a bare word (or a number beyond a double, 1e400): a string
   }
-  nlohmann::ordered_json* node = &json;
-  size_t i = 0;
-  while (i < key.size()) {
-    if (key[i] == '.') ++i;
-    if (key[i] == '[') {
-      size_t close = key.find(']', i);
-      if (close == std::string::npos) throw Error("--set " + assignment + ": unclosed '['");
-      std::string digits = key.substr(i + 1, close - i - 1);
-      if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
-        throw Error("--set " + assignment + ": expected a list index, got '[" + digits + "]'");
-      size_t index = std::stoul(digits);
-      if (!node->is_array() || index >= node->size())
-        throw Error("--set " + assignment + ": " + key.substr(0, close + 1) +
-                    " is not an existing list entry");
-      node = &(*node)[index];
-      i = close + 1;
-    } else {
-      size_t end = key.find_first_of(".[", i);
-      std::string part = key.substr(i, end == std::string::npos ? std::string::npos : end - i);
-      if (part.empty()) throw Error("--set " + assignment + ": empty key name in '" + key + "'");
-      if (node->is_null()) *node = nlohmann::ordered_json::object();  // a key the scene does not have yet
-      if (!node->is_object())
-        throw Error("--set " + assignment + ": " + key.substr(0, i - 1) + " is not an object");
-      node = &(*node)[part];
-      i = end == std::string::npos ? key.size() : end;
-    }
-  }
-  *node = value;
+  setJsonPath(json, key, std::move(value), "--set " + assignment);
 }
 
 namespace {
@@ -447,7 +423,8 @@ std::unique_ptr<RenderScene> loadJson(nlohmann::ordered_json json, const std::st
   scene->name = name;
   PhaseTimer timer(*scene);
   for (const std::string& o : overrides) applyOverride(json, o);
-  if (!parsed || !overrides.empty()) checkJsonValues(json, name);
+  applyAnimation(json, name);  // after --set: a --set frame=N picks the frame
+  if (!parsed || !overrides.empty() || json.contains("animation")) checkJsonValues(json, name);
   scene->json = json;
   scene->hash = fnv1a(json.dump());
   BuildContext context(name, baseDir, maxMemory);

@@ -1,5 +1,7 @@
 #include "core/plugin/build_context.h"
 
+#include <algorithm>
+
 #include "core/error.h"
 
 namespace lancer {
@@ -27,7 +29,9 @@ std::filesystem::path BuildContext::resolveFile(const Params& params, const std:
                                                                   : "not a regular file: ";
     params.fail(key, problem + shown.string());
   }
-  resolvedFiles_.push_back(path);
+  // Once each (a factory may resolve its file before reading it through readAsset).
+  if (std::find(resolvedFiles_.begin(), resolvedFiles_.end(), path) == resolvedFiles_.end())
+    resolvedFiles_.push_back(path);
   return path;
 }
 

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/math/vec.h"
 #include "core/params/params.h"
+#include "core/plugin/asset_cache.h"
 #include "core/plugin/memory_budget.h"
 #include "core/plugin/plugin_loader.h"
 #include "core/plugin/registry.h"
@@ -58,6 +59,31 @@ class BuildContext {
       params.fail(key, e.what());
     }
   }
+
+  // An asset read from the file params[key] names, through the process's AssetCache
+  // (core/plugin/asset_cache.h): a file that an earlier scene of this process read, unchanged,
+  // is not read again. `kind` names what is read ("mesh"), `variant` what else the reader
+  // took (grid names); bytes(value) is its size in memory. read(path) returns the value;
+  // its Error is reported as readFile() does, a KeyedError at its own key.
+  template <typename T, typename Read, typename Bytes>
+  std::shared_ptr<const T> readAsset(const Params& params, const std::string& key, const std::string& kind,
+                                     const std::string& variant, Read&& read, Bytes&& bytes) {
+    std::filesystem::path path = resolveFile(params, key);
+    bool reused = false;
+    std::shared_ptr<const T> value;
+    try {
+      value = AssetCache::global().get<T>(
+          kind, path, variant, [&] { return std::shared_ptr<const T>(std::make_shared<T>(read(path))); },
+          bytes, &reused);
+    } catch (const KeyedError& e) {
+      params.fail(e.key, e.what());
+    } catch (const Error& e) {
+      params.fail(key, e.what());
+    }
+    assets_.push_back({kind, params.string(key), reused});
+    return value;
+  }
+  const std::vector<AssetUse>& assets() const { return assets_; }
 
   // A pass this part needs, built by the loader after every object as if the scene had
   // listed it in "passes". `spec` is its JSON ({"type": ..., keys}); `name` is the name
@@ -151,6 +177,7 @@ class BuildContext {
   std::filesystem::path baseDir_;
   mutable std::vector<std::filesystem::path> resolvedFiles_;
   std::vector<RequiredPass> requiredPasses_;
+  std::vector<AssetUse> assets_;
   std::map<std::string, const Texture*> textures_;
   std::map<std::string, Prototype*> prototypes_;
   int frame_ = 0;

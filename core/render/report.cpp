@@ -56,6 +56,11 @@ nlohmann::ordered_json sceneReport(const Scene& scene) {
   for (const auto& p : scene.imagePasses)
     passes.push_back({{"name", p->name}, {"type", p->type}, {"cacheable", false}, {"stage", "after_image"}});
   r["notes"] = scene.notes;
+  if (!scene.assets.empty()) {  // only then: the reports of scenes without stay as they were
+    auto& assets = r["assets"] = nlohmann::ordered_json::array();
+    for (const AssetUse& a : scene.assets)
+      assets.push_back({{"kind", a.kind}, {"file", a.file}, {"reused", a.reused}});
+  }
   auto& phases = r["phases_seconds"] = nlohmann::ordered_json::object();
   for (const std::string& p : scene.phaseOrder) phases[p] = scene.phaseSeconds.at(p);
   r["peak_memory_bytes"] = peakMemoryBytes();

@@ -15,6 +15,7 @@
 #include "core/materials/material.h"
 #include "core/passes/image_pass.h"
 #include "core/passes/pass.h"
+#include "core/plugin/asset_cache.h"
 #include "core/sampling/sample_stream.h"
 #include "core/textures/texture.h"
 
@@ -93,13 +94,13 @@ struct Scene {
   Scene(const Scene&) = delete;
   Scene& operator=(const Scene&) = delete;
 
-  std::string name;        // the file as named on the command line, or "<dict>"
-  std::string hash;        // of the canonical JSON, for image metadata
-  nlohmann::ordered_json json;  // the scene as loaded (after --set overrides)
-  std::unique_ptr<EmbreeScene> embree;        // always built: shapes attach to it
+  std::string name;                                // the file as named on the command line, or "<dict>"
+  std::string hash;                                // of the canonical JSON, for image metadata
+  nlohmann::ordered_json json;                     // the scene as loaded (after --set overrides)
+  std::unique_ptr<EmbreeScene> embree;             // always built: shapes attach to it
   std::unique_ptr<Accelerator> pluginAccelerator;  // when the scene asks for another one
-  const Accelerator* accelerator = nullptr;   // what integrators trace: one of the two
-  std::vector<SceneObject> objects;  // index = Embree geometry id
+  const Accelerator* accelerator = nullptr;        // what integrators trace: one of the two
+  std::vector<SceneObject> objects;                // index = Embree geometry id
   std::vector<std::unique_ptr<Prototype>> prototypes;
   int frame = 0;  // the frame being rendered ("frame", --frame)
   std::vector<std::unique_ptr<Light>> lights;
@@ -113,6 +114,7 @@ struct Scene {
   // order the parts gave it while they were built.
   std::vector<std::shared_ptr<const ImagePass>> imagePasses;
   std::vector<std::filesystem::path> inputFiles;  // every file the scene read (cache keys)
+  std::vector<AssetUse> assets;                   // the files read through the AssetCache, and whether reused
   // The "media" table in file order; MediumId i > 0 is media[i - 1] (see medium()).
   std::vector<std::unique_ptr<Medium>> media;
   MediumId cameraMedium = kVacuum;  // camera.medium

@@ -160,9 +160,12 @@ std::unique_ptr<Shape> makeHair(const Params& params, BuildContext& context) {
   Strands s;
   std::string source;
   if (params.has("file")) {
-    s = context.readFile(params, "file", [&](const std::filesystem::path& path) {
-      return hair::loadStrandFile(path.string(), params.string("file"));
-    });
+    s = *context.readAsset<Strands>(
+        params, "file", "strands", "",
+        [&](const std::filesystem::path& path) {
+          return hair::loadStrandFile(path.string(), params.string("file"));
+        },
+        [](const Strands& h) { return vectorBytes(h.counts, h.points, h.radii, h.colors, h.transparency); });
     source = "'" + params.string("file") + "'";
   } else {
     s = hair::growGroom(params.object("groom"), context, &source);
@@ -182,10 +185,10 @@ std::unique_ptr<Shape> makeHair(const Params& params, BuildContext& context) {
   // control points, hence twice their size in the budget.
   uint64_t controlPoints = hair::strandControlPoints(basis, s.counts), segmentCount = 0;
   for (uint32_t n : s.counts) segmentCount += n - 1;
-  context.reserveMemory(params, "",
-                        (2 * controlPoints + s.points.size()) * sizeof(CurveVertex) +
-                            3 * segmentCount * sizeof(uint32_t),
-                        "hair of " + std::to_string(segmentCount) + " curve segments");
+  context.reserveMemory(
+      params, "",
+      (2 * controlPoints + s.points.size()) * sizeof(CurveVertex) + 3 * segmentCount * sizeof(uint32_t),
+      "hair of " + std::to_string(segmentCount) + " curve segments");
   std::vector<CurveVertex> polyline(s.points.size());
   bool identity = toWorld.isIdentity();
   for (size_t i = 0; i < polyline.size(); ++i) {

@@ -416,9 +416,10 @@ std::unique_ptr<Shape> makeBezierPatch(const Params& params, BuildContext& conte
   std::string source;
   if (params.has("file")) {
     if (params.has("patches")) params.fail("patches", "give either 'file' or inline 'patches', not both");
-    patches = context.readFile(params, "file", [&](const auto& path) {
-      return readPatchFile(path.string(), params.string("file"));
-    });
+    patches = *context.readAsset<std::vector<bezier::Patch>>(
+        params, "file", "patches", "",
+        [&](const auto& path) { return readPatchFile(path.string(), params.string("file")); },
+        [](const std::vector<bezier::Patch>& v) { return vectorBytes(v); });
     source = "'" + params.string("file") + "'";
   } else if (params.has("patches")) {
     patches = readInlinePatches(params);

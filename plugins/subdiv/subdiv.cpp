@@ -52,14 +52,15 @@ int indexValue(const Params& params, const std::string& key, const Json& v, size
     params.fail(key, "expected a vertex index (a non-negative integer), got " + describeJson(v));
   long long i = v.get<long long>();
   if (size_t(i) >= vertexCount)
-    params.fail(key, "vertex index " + std::to_string(i) + " is out of range (" + std::to_string(vertexCount) +
-                         " vertices)");
+    params.fail(key, "vertex index " + std::to_string(i) + " is out of range (" +
+                         std::to_string(vertexCount) + " vertices)");
   return int(i);
 }
 
 void readInline(const Params& params, ControlMesh& mesh) {
   const Json& v = params.raw("vertices");
-  if (!v.is_array() || v.empty()) params.fail("vertices", "expected a non-empty list of [x, y, z], got " + describeJson(v));
+  if (!v.is_array() || v.empty())
+    params.fail("vertices", "expected a non-empty list of [x, y, z], got " + describeJson(v));
   if (v[0].is_number()) {
     std::vector<double> flat = params.numbers("vertices");
     if (flat.size() % 3) params.fail("vertices", "expected a flat list of x, y, z triples");
@@ -68,13 +69,15 @@ void readInline(const Params& params, ControlMesh& mesh) {
     for (size_t i = 0; i < v.size(); ++i) {
       bool ok = v[i].is_array() && v[i].size() == 3;
       for (size_t c = 0; ok && c < 3; ++c) ok = v[i][c].is_number() && std::isfinite(v[i][c].get<double>());
-      if (!ok) params.fail("vertices[" + std::to_string(i) + "]", "expected [x, y, z] (finite numbers), got " +
-                                                                    describeJson(v[i]));
+      if (!ok)
+        params.fail("vertices[" + std::to_string(i) + "]",
+                    "expected [x, y, z] (finite numbers), got " + describeJson(v[i]));
       mesh.vertices.push_back({v[i][0].get<double>(), v[i][1].get<double>(), v[i][2].get<double>()});
     }
   }
   const Json& faces = params.raw("faces");
-  if (!faces.is_array() || faces.empty()) params.fail("faces", "expected a non-empty list of faces, got " + describeJson(faces));
+  if (!faces.is_array() || faces.empty())
+    params.fail("faces", "expected a non-empty list of faces, got " + describeJson(faces));
   for (size_t f = 0; f < faces.size(); ++f) {
     std::string key = "faces[" + std::to_string(f) + "]";
     if (!faces[f].is_array() || faces[f].size() < 3)
@@ -83,7 +86,8 @@ void readInline(const Params& params, ControlMesh& mesh) {
     for (size_t k = 0; k < faces[f].size(); ++k) {
       int i = indexValue(params, key + "[" + std::to_string(k) + "]", faces[f][k], mesh.vertices.size());
       for (size_t j = first; j < mesh.faceIndices.size(); ++j)
-        if (mesh.faceIndices[j] == i) params.fail(key, "the face uses vertex " + std::to_string(i) + " twice");
+        if (mesh.faceIndices[j] == i)
+          params.fail(key, "the face uses vertex " + std::to_string(i) + " twice");
       mesh.faceIndices.push_back(i);
     }
     mesh.faceSizes.push_back(int(faces[f].size()));
@@ -93,11 +97,13 @@ void readInline(const Params& params, ControlMesh& mesh) {
 void readCreases(const Params& params, ControlMesh& mesh) {
   if (!params.has("creases")) return;
   const Json& list = params.raw("creases");
-  if (!list.is_array()) params.fail("creases", "expected a list of [v0, v1, sharpness], got " + describeJson(list));
+  if (!list.is_array())
+    params.fail("creases", "expected a list of [v0, v1, sharpness], got " + describeJson(list));
   for (size_t c = 0; c < list.size(); ++c) {
     std::string key = "creases[" + std::to_string(c) + "]";
     const Json& e = list[c];
-    if (!e.is_array() || e.size() != 3) params.fail(key, "expected [v0, v1, sharpness], got " + describeJson(e));
+    if (!e.is_array() || e.size() != 3)
+      params.fail(key, "expected [v0, v1, sharpness], got " + describeJson(e));
     subdiv::Crease crease;
     crease.v0 = indexValue(params, key + "[0]", e[0], mesh.vertices.size());
     crease.v1 = indexValue(params, key + "[1]", e[1], mesh.vertices.size());
@@ -121,19 +127,22 @@ std::unique_ptr<Shape> makeSubdiv(const Params& params, BuildContext& context) {
   if (params.has("file")) {
     for (const char* key : {"vertices", "faces"})
       if (params.has(key)) params.fail(key, "give either 'file' or inline 'vertices' and 'faces', not both");
-    mesh = context.readFile(params, "file", [&](const auto& path) {
-      return subdiv::readPolygonObj(path.string(), params.string("file"));
-    });
+    mesh = *context.readAsset<ControlMesh>(
+        params, "file", "control mesh", "",
+        [&](const auto& path) { return subdiv::readPolygonObj(path.string(), params.string("file")); },
+        [](const ControlMesh& m) { return vectorBytes(m.vertices, m.faceSizes, m.faceIndices, m.creases); });
     source = "'" + params.string("file") + "'";
   } else {
     readInline(params, mesh);
     source = "inline";
   }
   readCreases(params, mesh);
-  mesh.sharpCorners = params.choice("boundary", {"edge_and_corner", "edge_only"}, "edge_and_corner") == "edge_and_corner";
+  mesh.sharpCorners =
+      params.choice("boundary", {"edge_and_corner", "edge_only"}, "edge_and_corner") == "edge_and_corner";
   std::string mode = params.choice("mode", {"adaptive", "uniform"}, "adaptive");
   auto only = [&](const char* key, const char* wanted) {
-    if (params.has(key) && mode != wanted) params.fail(key, std::string("applies to mode '") + wanted + "' only");
+    if (params.has(key) && mode != wanted)
+      params.fail(key, std::string("applies to mode '") + wanted + "' only");
   };
   only("level", "uniform");
   only("limit", "uniform");
@@ -175,8 +184,8 @@ std::unique_ptr<Shape> makeSubdiv(const Params& params, BuildContext& context) {
                 saturatingAdd(triangleMeshBytes(vertices, triangles), saturatingMul(vertices, 72)),
                 "the adaptive tessellation (up to " + std::to_string(triangles) + " triangles)");
           });
-      what = "adaptive, edge rates " + std::to_string(stats.minRate) + ".." + std::to_string(stats.maxRate) + ", " +
-             std::to_string(stats.vertices) + " vertices";
+      what = "adaptive, edge rates " + std::to_string(stats.minRate) + ".." + std::to_string(stats.maxRate) +
+             ", " + std::to_string(stats.vertices) + " vertices";
     }
   } catch (const Error& e) {
     // OpenSubdiv's topology messages name no file: prefix the object's path.
@@ -184,8 +193,8 @@ std::unique_ptr<Shape> makeSubdiv(const Params& params, BuildContext& context) {
     if (m.rfind("OpenSubdiv", 0) == 0) params.fail("", m);
     throw;
   }
-  std::string description = "subdiv " + source + " (" + what + ", " + std::to_string(data.indices.size() / 3) +
-                            " triangles)";
+  std::string description =
+      "subdiv " + source + " (" + what + ", " + std::to_string(data.indices.size() / 3) + " triangles)";
   return std::make_unique<TriangleMesh>(std::move(data), readTransform(params, "transform"), description);
 }
 

@@ -130,6 +130,12 @@ std::string defaultColorSpace(const Params& p, const textures::SourceImage& sour
   return fallback;
 }
 
+// What a texture's file gives, once per process (core/plugin/asset_cache.h).
+struct Preparation {
+  textures::PreparedTexture prepared;
+  std::vector<float> maximum;  // per channel, over the finest level
+};
+
 class ImageTexture final : public Texture {
  public:
   ImageTexture(const Params& p, BuildContext& context) {
@@ -173,18 +179,33 @@ class ImageTexture final : public Texture {
       uint64_t pixels = uint64_t(source.width) * uint64_t(source.height);
       uint64_t bytes = pixels * uint64_t(std::max(source.channels, 1)) * sizeof(float) * 7 / 3;
       context.reserveMemory(p, "file", bytes,
-                            "converting the texture '" + given + "' (" + std::to_string(source.width) + " x " +
-                                std::to_string(source.height) + ")");
+                            "converting the texture '" + given + "' (" + std::to_string(source.width) +
+                                " x " + std::to_string(source.height) + ")");
     }
-    textures::PreparedTexture prepared;
-    try {
-      prepared = textures::prepareTexture(source, conversion);
-    } catch (const std::exception& e) {
-      p.fail("file", withSceneName(e.what(), path, given));
-    }
-
+    // The preparation (a converted file, made once into the disk cache) and the data's
+    // maximum, computed through the system's own cache (tiles, bounded memory), which also
+    // warms it with the finest level: both kept in the AssetCache, so that the next scene
+    // of this process naming the same unchanged file reads neither again.
     OIIO::TextureSystem& ts = textureSystem();
     ts_ = &ts;
+    std::shared_ptr<const Preparation> prep = context.readAsset<Preparation>(
+        p, "file", "texture", conversion.fromColorSpace + "|" + conversion.wrapModes,
+        [&](const std::filesystem::path&) {
+          Preparation out;
+          try {
+            out.prepared = textures::prepareTexture(source, conversion);
+          } catch (const std::exception& e) {
+            throw Error(withSceneName(e.what(), path, given));
+          }
+          OIIO::ImageBuf finest(out.prepared.file, 0, 0, ts.imagecache());
+          OIIO::ImageBufAlgo::PixelStats stats = OIIO::ImageBufAlgo::computePixelStats(finest);
+          if (stats.max.empty()) throw Error(withSceneName(finest.geterror(), path, given));
+          out.maximum = stats.max;
+          return out;
+        },
+        [](const Preparation& t) { return sizeof(Preparation) + t.prepared.file.size(); });
+    const textures::PreparedTexture& prepared = prep->prepared;
+
     OIIO::TextureSystem::Perthread* info = textureThreadInfo();
     const OIIO::ustring file(prepared.file);
     // A file used in place may have changed since this process last read it.
@@ -195,13 +216,9 @@ class ImageTexture final : public Texture {
         !ts.get_texture_info(handle_, info, 0, OIIO::ustring("channels"), OIIO::TypeInt, &channels))
       p.fail("file", withSceneName(ts.geterror(), path, given));
     channels_ = channels;
-
-    // The maximum of the data the lookups read, through the system's own cache (tiles,
-    // bounded memory), which also warms it with the finest level.
-    OIIO::ImageBuf finest(prepared.file, 0, 0, ts.imagecache());
-    OIIO::ImageBufAlgo::PixelStats stats = OIIO::ImageBufAlgo::computePixelStats(finest);
-    if (stats.max.empty()) p.fail("file", withSceneName(finest.geterror(), path, given));
-    auto top = [&](int c) { return std::max(0.0f, stats.max[size_t(c)]); };
+    auto top = [&](int c) {
+      return std::max(0.0f, prep->maximum[std::min(size_t(c), prep->maximum.size() - 1)]);
+    };
     Color peak = channels_ >= 3 ? Color(top(0), top(1), top(2)) : Color(top(0));
     max_ = peak * scale_;
 
@@ -212,8 +229,9 @@ class ImageTexture final : public Texture {
                    : filter == "anisotropic" ? TextureOpt::MipModeAniso
                                              : TextureOpt::MipModeNoMIP;
     filtered_ = filter == "trilinear" || filter == "anisotropic";
+    const bool converted = !prepared.reused && !context.assets().back().reused;  // by this scene
     if (prepared.converted)
-      context.note(p.path() + ": " + given + (prepared.reused ? " read from" : " converted into") +
+      context.note(p.path() + ": " + given + (converted ? " converted into" : " read from") +
                    " the texture cache (" + prepared.file + ")");
   }
 

@@ -23,9 +23,8 @@ struct VdbGridRequest {
 
 // A problem with one requested grid: `key` is the scene key that named it, and the
 // message "DISPLAYNAME: no grid 'dens' (the file has: density, temperature)".
-struct VdbGridError : Error {
-  VdbGridError(const std::string& message, std::string keyName) : Error(message), key(std::move(keyName)) {}
-  std::string key;
+struct VdbGridError : KeyedError {
+  using KeyedError::KeyedError;
 };
 
 // The grids of `bytes` (a whole .vdb file) named by `requests`, in that order. Errors:

@@ -40,32 +40,39 @@ std::unique_ptr<Medium> makeVdbMedium(const Params& params, BuildContext& contex
   }
   GridMediumOptions options = readGridMediumOptions(params);
   const std::string display = params.string("file");
-  std::string bytes = context.readFile(
-      params, "file", [&](const std::filesystem::path& p) { return readFileBytes(p.string(), display); });
   // The grids expand when read (OpenVDB compresses them, and lancer's scenes save half
   // floats): kExpansion times the file is reserved before reading, the rest of their
   // exact size after. A file that expands far more (a compressed run of constant leaves)
   // is caught after reading, not before: OpenVDB's stream reader gives no sizes first.
   constexpr uint64_t kExpansion = 4;
-  const uint64_t estimate = kExpansion * uint64_t(bytes.size());
+  std::error_code ec;
+  const uint64_t fileBytes = std::filesystem::file_size(context.resolveFile(params, "file"), ec);
+  const uint64_t estimate = ec ? 0 : kExpansion * fileBytes;
   context.reserveMemory(params, "file", estimate, "OpenVDB grids (estimated from the file's size)");
-  std::vector<openvdb::FloatGrid::Ptr> grids;
-  try {
-    grids = readVdbGrids(bytes, display, requests);
-  } catch (const VdbGridError& e) {
-    params.fail(e.key, e.what());  // "media.smoke.density_grid: smoke.vdb: no grid 'dens' (...)"
-  } catch (const Error& e) {
-    params.fail("file", e.what());
-  }
-  bytes.clear();
-  bytes.shrink_to_fit();
+  std::string variant;
+  for (const VdbGridRequest& r : requests) variant += r.name + "\n";
+  // Grids are shared read-only (ConstPtr): a later scene naming the same grids of the same
+  // unchanged file reuses them (core/plugin/asset_cache.h).
+  using Grids = std::vector<openvdb::FloatGrid::ConstPtr>;
+  std::shared_ptr<const Grids> grids = context.readAsset<Grids>(
+      params, "file", "vdb grids", variant,
+      [&](const std::filesystem::path& p) {
+        std::vector<openvdb::FloatGrid::Ptr> read =
+            readVdbGrids(readFileBytes(p.string(), display), display, requests);
+        return Grids(read.begin(), read.end());
+      },
+      [](const Grids& g) {
+        uint64_t bytes = 0;
+        for (const auto& grid : g) bytes += grid->memUsage();
+        return bytes;
+      });
   uint64_t gridBytes = 0;
-  for (const auto& g : grids) gridBytes += g->memUsage();
+  for (const auto& g : *grids) gridBytes += g->memUsage();
   if (gridBytes > estimate) context.reserveMemory(params, "file", gridBytes - estimate, "OpenVDB grids");
   VolumeGrids volume;
-  volume.density = grids[0];
-  if (temperatureIndex >= 0) volume.temperature = grids[temperatureIndex];
-  if (emissionIndex >= 0) volume.emission = grids[emissionIndex];
+  volume.density = (*grids)[0];
+  if (temperatureIndex >= 0) volume.temperature = (*grids)[temperatureIndex];
+  if (emissionIndex >= 0) volume.emission = (*grids)[emissionIndex];
   volume.source = "'" + display + "' grid '" + requests[0].name + "'";
   params.ignore("type");
   return makeGridMedium(std::move(volume), std::move(options), params, context);

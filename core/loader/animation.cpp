@@ -1,0 +1,174 @@
+#include "core/loader/animation.h"
+
+#include <cmath>
+#include <optional>
+
+#include "core/error.h"
+
+namespace lancer {
+
+namespace {
+
+// a + (b - a) s where a and b have the same shape (see animation.h); nullopt otherwise.
+std::optional<Json> interpolate(const Json& a, const Json& b, double s) {
+  if (a.is_number() && b.is_number()) {
+    double x = a.get<double>(), y = b.get<double>();
+    double v = x + (y - x) * s;
+    // Integers stay integers where the value lands on one (an integer key such as
+    // film.spp reads it); elsewhere a fraction, which such a key refuses with its path.
+    if (a.is_number_integer() && b.is_number_integer() && v == std::floor(v) && std::fabs(v) < 9e15)
+      return Json(int64_t(v));
+    return Json(v);
+  }
+  if (a.is_array() && b.is_array()) {
+    if (a.size() != b.size()) return std::nullopt;
+    Json out = Json::array();
+    for (size_t i = 0; i < a.size(); ++i) {
+      std::optional<Json> v = interpolate(a[i], b[i], s);
+      if (!v) return std::nullopt;
+      out.push_back(std::move(*v));
+    }
+    return out;
+  }
+  if (a.is_object() && b.is_object()) {
+    if (a.size() != b.size()) return std::nullopt;
+    Json out = Json::object();
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      auto other = b.find(it.key());
+      if (other == b.end()) return std::nullopt;
+      std::optional<Json> v = interpolate(it.value(), *other, s);
+      if (!v) return std::nullopt;
+      out[it.key()] = std::move(*v);
+    }
+    return out;
+  }
+  return std::nullopt;  // strings, booleans, null, or different kinds
+}
+
+// A frame number: a non-negative integer (JSON integers, or doubles with no fraction).
+bool readFrame(const Json& value, int& frame) {
+  if (!value.is_number()) return false;
+  double d = value.get<double>();
+  if (!(d >= 0 && d <= 1e9 && d == std::floor(d))) return false;
+  frame = int(d);
+  return true;
+}
+
+std::string keyPath(const std::string& path) {
+  return "animation.keys[\"" + path + "\"]";
+}
+
+// Checks the animation section's shape; returns it (null without one).
+const Json* animationSection(const Json& json, const std::string& name) {
+  if (!json.is_object()) return nullptr;
+  auto it = json.find("animation");
+  if (it == json.end()) return nullptr;
+  const Json& a = *it;
+  auto fail = [&](const std::string& path, const std::string& message) {
+    throw Error(name + ": " + path + ": " + message);
+  };
+  if (!a.is_object())
+    fail("animation", "expected an object with \"keys\" and \"frames\", got " + describeJson(a));
+  for (auto k = a.begin(); k != a.end(); ++k)
+    if (k.key() != "keys" && k.key() != "frames")
+      fail("animation." + k.key(), "unknown key (animation takes \"frames\" and \"keys\")");
+  if (auto f = a.find("frames"); f != a.end()) {
+    int first = 0, last = 0;
+    if (!f->is_array() || f->size() != 2 || !readFrame((*f)[0], first) || !readFrame((*f)[1], last) ||
+        first > last)
+      fail("animation.frames",
+           "expected [first, last], non-negative integers with first <= last, got " + describeJson(*f));
+  }
+  auto keys = a.find("keys");
+  if (keys == a.end()) return &a;
+  if (!keys->is_object())
+    fail("animation.keys", "expected an object of PATH: [[frame, value], ...], got " + describeJson(*keys));
+  for (auto k = keys->begin(); k != keys->end(); ++k) {
+    const std::string where = keyPath(k.key());
+    if (k.key() == "frame" || k.key().rfind("animation", 0) == 0)
+      fail(where, "the frame and the animation cannot be animated");
+    const Json& list = k.value();
+    if (!list.is_array() || list.empty())
+      fail(where, "expected a non-empty list of [frame, value] keyframes, got " + describeJson(list));
+    int previous = -1;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string at = where + "[" + std::to_string(i) + "]";
+      if (!list[i].is_array() || list[i].size() != 2)
+        fail(at, "expected [frame, value], got " + describeJson(list[i]));
+      int frame = 0;
+      if (!readFrame(list[i][0], frame))
+        fail(at + "[0]", "expected a frame, a non-negative integer, got " + describeJson(list[i][0]));
+      if (frame <= previous)
+        fail(at + "[0]", "keyframes must be in strictly increasing frame order (" + std::to_string(frame) +
+                             " follows " + std::to_string(previous) + ")");
+      previous = frame;
+    }
+  }
+  return &a;
+}
+
+}  // namespace
+
+void setJsonPath(Json& json, const std::string& key, Json value, const std::string& where) {
+  Json* node = &json;
+  size_t i = 0;
+  while (i < key.size()) {
+    if (key[i] == '.') ++i;
+    if (i < key.size() && key[i] == '[') {
+      size_t close = key.find(']', i);
+      if (close == std::string::npos) throw Error(where + ": unclosed '['");
+      std::string digits = key.substr(i + 1, close - i - 1);
+      if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
+        throw Error(where + ": expected a list index, got '[" + digits + "]'");
+      size_t index = std::stoul(digits);
+      if (!node->is_array() || index >= node->size())
+        throw Error(where + ": " + key.substr(0, close + 1) + " is not an existing list entry");
+      node = &(*node)[index];
+      i = close + 1;
+    } else {
+      size_t end = key.find_first_of(".[", i);
+      std::string part = key.substr(i, end == std::string::npos ? std::string::npos : end - i);
+      if (part.empty()) throw Error(where + ": empty key name in '" + key + "'");
+      if (node->is_null()) *node = Json::object();  // a key the scene does not have yet
+      if (!node->is_object()) throw Error(where + ": " + key.substr(0, i - 1) + " is not an object");
+      node = &(*node)[part];
+      i = end == std::string::npos ? key.size() : end;
+    }
+  }
+  *node = std::move(value);
+}
+
+void applyAnimation(Json& json, const std::string& name) {
+  const Json* section = animationSection(json, name);
+  if (!section || !section->contains("keys")) return;
+  int frame = 0;
+  if (auto f = json.find("frame"); f != json.end() && !readFrame(*f, frame))
+    throw Error(name + ": frame: expected a non-negative integer, got " + describeJson(*f));
+  const Json keys = (*section)["keys"];  // a copy: setting a path may move the section
+  for (auto k = keys.begin(); k != keys.end(); ++k) {
+    const Json& list = k.value();
+    // The last keyframe at or before the frame (the first one when the frame precedes all).
+    size_t at = 0;
+    while (at + 1 < list.size() && list[at + 1][0].get<double>() <= frame) ++at;
+    Json value = list[at][1];
+    double f0 = list[at][0].get<double>();
+    if (at + 1 < list.size() && frame > f0) {
+      double f1 = list[at + 1][0].get<double>();
+      if (std::optional<Json> v = interpolate(list[at][1], list[at + 1][1], (frame - f0) / (f1 - f0)))
+        value = std::move(*v);
+    }
+    setJsonPath(json, k.key(), std::move(value), name + ": " + keyPath(k.key()));
+  }
+}
+
+FrameRange animationFrames(const Json& json, const std::string& name) {
+  const Json* section = animationSection(json, name);
+  int frame = 0;
+  if (json.is_object())
+    if (auto f = json.find("frame"); f != json.end()) readFrame(*f, frame);
+  if (!section || !section->contains("frames")) return {frame, frame};
+  const Json& f = (*section)["frames"];
+  return {int(f[0].get<double>()), int(f[1].get<double>())};
+}
+
+}  // namespace lancer
