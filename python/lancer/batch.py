@@ -298,8 +298,10 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
                              key=f"lancer-render-{job['key']}-{int(time.time() * 1e6)}", pure=False, retries=0): job
                for job in pending}
     failed_frames = set()
+    # A finished task's result is released at once: Dask recomputes a lost result that a
+    # client still holds, so a worker dying later would otherwise render that frame again.
     for future in as_completed(list(futures)):
-        job = futures[future]
+        job = futures.pop(future)
         try:
             record = future.result()
         except KilledWorker:
@@ -307,6 +309,7 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
                           error="its worker died on each of the allowed attempts (KilledWorker); not retried further")
         except Exception as e:  # a worker-side bug: the batch goes on, the job is reported
             record = dict(job, status="failed", error=f"{type(e).__name__}: {e}")
+        future.release()
         record["crop"] = job.get("crop")
         records[job["output"]] = record
         if record["status"] == "rendered":
@@ -350,10 +353,23 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
         for t in info["tiles"]:
             records.pop(t["output"], None)
 
+    _remove_stale_temporaries(out)
     frames_out = sorted((r for r in records.values() if r.get("tile") is None), key=lambda r: r["frame"])
     return {"scene": name, "scene_hash": scene_hash, "out": os.path.abspath(out), "workers": _worker_count(client),
             "tiles": list(tiles) if tiles else None, "frames": frames_out,
             "failed": [r for r in frames_out if r["status"] == "failed"], "skipped": skipped}
+
+
+def _remove_stale_temporaries(out):
+    """Every task is over: a temporary left in out (".NAME.tmp-PID-N", the write of a worker
+    killed mid-file) belongs to no live writer and is removed."""
+    import glob
+    for pattern in (".*.tmp-*", f"{TILES_DIR}/.*.tmp-*"):
+        for path in glob.glob(os.path.join(glob.escape(out), pattern)):
+            try:
+                os.remove(path)
+            except OSError:
+                pass
 
 
 def _worker_count(client):
