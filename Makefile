@@ -24,7 +24,7 @@ FUZZ_SECONDS ?= 20
 # CI checkout) hits the cache of an earlier one.
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps fuzz-deps venv build demo test test-asan fuzz clean format
+.PHONY: all deps fuzz-deps venv build demo test test-asan fuzz wheel-check clean format
 
 all: build
 
@@ -106,8 +106,13 @@ fuzz: $(SANITIZER_BUILD)/CMakeCache.txt
 	$(SANITIZER_ENV) cmake --build $(SANITIZER_BUILD) -j $(JOBS) --target lancer_fuzz_targets
 	$(SANITIZER_ENV) tests/fuzz/run_fuzzers.sh $(SANITIZER_BUILD) $(FUZZ_SECONDS)
 
+# The wheel (pip install ., pyproject.toml) built, installed into a fresh venv and rendered
+# from outside the source tree (tests/wheel/check_wheel.sh; docs/batch.md).
+wheel-check: build
+	tests/wheel/check_wheel.sh
+
 format:
 	git ls-files '*.cpp' '*.h' | xargs clang-format -i
 
 clean:
-	rm -rf $(BUILD) $(SANITIZER_BUILD) out
+	rm -rf $(BUILD) $(SANITIZER_BUILD) build-wheel out
