@@ -1,11 +1,16 @@
 #include "core/passes/pass_cache.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <system_error>
+#include <thread>
 
 #include "core/scene/scene.h"
 
@@ -60,6 +65,36 @@ std::string contentKey(const Scene& scene, const Pass& pass) {
 
 static fs::path entryPath(const Pass& pass, const std::string& key) {
   return cacheDir() / "passes" / pass.type / (key + ".bin");
+}
+
+PassCacheLock::PassCacheLock(const Pass& pass, const std::string& key, const std::atomic<bool>& cancel) {
+  fs::path path = entryPath(pass, key);
+  std::error_code ec;
+  fs::create_directories(path.parent_path(), ec);
+  path.replace_extension(".lock");
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) return;
+  path_ = path.string();
+  while (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    if (errno != EWOULDBLOCK && errno != EINTR) {  // a file system without locks
+      ::close(fd_);
+      fd_ = -1;
+      return;
+    }
+    waited_ = true;
+    if (cancel.load()) return;  // the caller sees the cancel and stops
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+PassCacheLock::~PassCacheLock() {
+  if (fd_ < 0) return;
+  // Removed while held, so no lock file stays behind. A process already waiting on this
+  // file then locks a file no longer in the folder, while a newcomer makes a new one: both
+  // may compute. That costs time, never correctness: the entry is written whole and
+  // renamed, and the waiter reads the cache again before computing.
+  ::unlink(path_.c_str());
+  ::close(fd_);  // releases the lock
 }
 
 std::unique_ptr<PassResult> readCachedResult(const Pass& pass, const std::string& key) {

@@ -2,6 +2,7 @@
 // ~/.cache/lancer. Passes keep their results under passes/TYPE/KEY.bin (textures keep
 // their converted images under textures/, with $LANCER_TEXTURE_CACHE as an override).
 #pragma once
+#include <atomic>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -33,5 +34,24 @@ std::unique_ptr<PassResult> readCachedResult(const Pass& pass, const std::string
 // Writes atomically (temporary file, then rename); a cache that cannot be written is
 // not an error: the render goes on and the next one recomputes.
 bool writeCachedResult(const Pass& pass, const std::string& key, const PassResult& result);
+
+// Held while a process computes (pass, key), so that other processes of the machine (the
+// workers of a batch, sharing $LANCER_CACHE_DIR) wait for that result instead of computing
+// it too: an flock on passes/TYPE/KEY.lock, taken in steps of 20 ms while `cancel` stays
+// false, the file removed when released. Best effort: a folder where no lock file can be made gives no lock,
+// and every process computes, as before.
+class PassCacheLock {
+ public:
+  PassCacheLock(const Pass& pass, const std::string& key, const std::atomic<bool>& cancel);
+  ~PassCacheLock();
+  PassCacheLock(const PassCacheLock&) = delete;
+  PassCacheLock& operator=(const PassCacheLock&) = delete;
+  bool waited() const { return waited_; }  // another process held it first
+
+ private:
+  int fd_ = -1;
+  std::string path_;
+  bool waited_ = false;
+};
 
 }  // namespace lancer

@@ -1,6 +1,7 @@
 #include "core/render/pass_runner.h"
 
 #include <chrono>
+#include <optional>
 
 #include "core/error.h"
 #include "core/passes/pass_cache.h"
@@ -21,6 +22,17 @@ std::vector<PassRecord> runPasses(const Scene& scene, RenderControl& control, in
       record.key = pass.cacheKey(scene);
       result = readCachedResult(pass, record.key);
       record.reused = result != nullptr;
+    }
+    // Computing: under the key's lock, so that a process that started on the same key
+    // first finishes and this one reads its result (the workers of a batch share a bake).
+    std::optional<PassCacheLock> lock;
+    if (!result && record.cacheable) {
+      lock.emplace(pass, record.key, control.cancel);
+      if (control.cancel.load()) throw Cancelled();
+      if (lock->waited()) {
+        result = readCachedResult(pass, record.key);
+        record.reused = result != nullptr;
+      }
     }
     if (!result) {
       PassContext context(control.cancel, control.passDone, control.passTotal, threads);

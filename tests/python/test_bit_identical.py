@@ -32,7 +32,7 @@ OVERRIDES = ["film.width=48", "film.height=36", "film.spp=2", "film.sampler=inde
 SCENES = sorted(p.stem for p in (ROOT / "scenes").glob("*.json"))
 # Scenes made after 8d76175 for what it could not render: they have no earlier image.
 NEWER = {"media", "hair", "fur", "beard", "cloud", "smoke", "fire", "fireworks", "cornell_radiosity", "room_radiosity",
-         "tree", "forest", "growth"}
+         "tree", "forest", "growth", "turntable"}
 
 
 def image_hash(lancer, name):

@@ -168,3 +168,20 @@ def test_unknown_pass_type_names_the_json_path(lancer_cli, env, tmp_path):
     assert proc.returncode == 1
     assert proc.stderr.startswith(f"lancer: {path}: passes[0].type: unknown pass type 'test_nosuchpass'")
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_two_processes_on_one_key_compute_it_once(lancer_cli, env, tmp_path):
+    # Two renders of the same scene start together (the workers of a batch): the second
+    # waits on the key's lock and reads the first one's result instead of computing it.
+    path = write(tmp_path, scene(units=150, unit_ms=4.0))
+    procs = [subprocess.Popen([str(lancer_cli), "render", str(path), "-o", str(tmp_path / f"r{i}.exr"),
+                               "--threads", "1"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+             for i in range(2)]
+    for p in procs:
+        assert p.wait(timeout=120) == 0, p.stderr.read()
+    passes = [json.loads((tmp_path / f"r{i}.report.json").read_text())["passes"][0] for i in range(2)]
+    assert sorted(p["reused"] for p in passes) == [False, True]
+    assert len(cache_entries(env)) == 1  # the result, and no lock file left
+    # The control: a key nobody holds is computed at once, and a second key beside it too.
+    report, _ = render_cli(lancer_cli, env, tmp_path, scene(units=150, unit_ms=4.0, value=(0.1, 0.1, 0.1)), "other")
+    assert report["passes"][0]["reused"] is False
