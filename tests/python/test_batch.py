@@ -70,6 +70,20 @@ def test_assets_are_read_once_per_process():
     assert after["loads"] - before["loads"] == 1 and after["reuses"] - before["reuses"] == 3
 
 
+@pytest.mark.parametrize("name, kinds", [("smoke", {"vdb grids"}), ("envmap", {"image"}), ("teapot", {"patches"}),
+                                         ("hair", {"mesh"})])
+def test_every_kind_of_asset_is_reused(name, kinds):
+    """The second load of a scene reads none of its files again (OpenVDB grids, images,
+    patch files, meshes); the control is the first load, which read them."""
+    path = os.path.join(os.path.dirname(SCENE), f"{name}.json")
+    _lancer.clear_asset_cache()
+    first = lancer.load(path, overrides=SMALL).info()["assets"]
+    second = lancer.load(path, overrides=SMALL).info()["assets"]
+    assert kinds <= {a["kind"] for a in first}
+    assert not any(a["reused"] for a in first if a["kind"] in kinds)
+    assert [a["file"] for a in second] == [a["file"] for a in first] and all(a["reused"] for a in second)
+
+
 def test_rerun_renders_only_what_is_missing(tmp_path):
     out = tmp_path / "shot"
     lancer.batch.render(SCENE, out=out, frames=range(8), workers=2, overrides=SMALL, progress=False)
@@ -207,3 +221,21 @@ def lancer_batch_cli():
     """`lancer batch` of the build under test: the C++ executable, which forwards to Python."""
     from conftest import BUILD_DIR
     return [str(BUILD_DIR / "bin" / "lancer"), "batch"]
+
+
+def test_a_frame_that_kills_every_worker_fails_as_killed_worker(tmp_path):
+    base = json.loads(open(SCENE).read())
+
+    def shot(frame):
+        if frame == 2:
+            os._exit(3)  # the worker process dies, as in a crash of the renderer
+        return base
+
+    lines = []
+    report = lancer.batch.render(shot, out=tmp_path / "k", frames=range(4), workers=2, overrides=SMALL,
+                                 base_dir=os.path.dirname(SCENE), allowed_failures=1, progress=False,
+                                 log=lines.append)
+    assert [f["frame"] for f in report["failed"]] == [2]
+    assert "KilledWorker" in report["failed"][0]["error"]
+    assert [f["frame"] for f in report["frames"] if f["status"] == "rendered"] == [0, 1, 3]
+    assert [line for line in lines if line.startswith("frame 2:")] == [f"frame 2: {report['failed'][0]['error']}"]
