@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <thread>
 #include <variant>
 
@@ -126,7 +127,14 @@ PYBIND11_MODULE(_lancer, m) {
           py::arg("path"), py::arg("preview") = "")
       .def_property_readonly("width", [](const PyScene& s) { return s.scene->film.width; })
       .def_property_readonly("height", [](const PyScene& s) { return s.scene->film.height; })
-      .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; });
+      .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; })
+      // Every file the scene read (meshes, textures, grids...), absolute: what a batch's
+      // manifest checks before it skips a finished frame.
+      .def_property_readonly("input_files", [](const PyScene& s) {
+        std::vector<std::string> files;
+        for (const auto& f : s.scene->inputFiles) files.push_back(std::filesystem::absolute(f).string());
+        return files;
+      });
 
   m.attr("max_threads") = kMaxThreads;
   m.def("parse_memory_size", &parseMemorySize, py::arg("text"));
@@ -259,14 +267,16 @@ PYBIND11_MODULE(_lancer, m) {
     return out;
   });
   m.def("clear_asset_cache", [] { AssetCache::global().clear(); });
-  // The animation's frame range of scene JSON text (core/loader/animation.h).
+  // The animation's frame range of scene JSON text after --set overrides (core/loader/animation.h).
   m.def(
       "animation_frames",
-      [](const std::string& text, const std::string& name) {
-        FrameRange r = animationFrames(parseJsonText(text, name), name);
+      [](const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+        Json json = parseJsonText(text, name);
+        for (const std::string& o : overrides) applyOverride(json, o);
+        FrameRange r = animationFrames(json, name);
         return py::make_tuple(r.first, r.last);
       },
-      py::arg("text"), py::arg("name"));
+      py::arg("text"), py::arg("name"), py::arg("overrides") = std::vector<std::string>{});
   m.def(
       "write_image",
       [](py::array_t<float, py::array::c_style | py::array::forcecast> array, const std::string& path) {

@@ -176,8 +176,9 @@ std::string parseErrorLine(const CLI::ParseError& e) {
 
 int main(int argc, char** argv) {
   // Subcommands in Python: everything after the name goes to the module.
-  if (argc >= 2 && std::string(argv[1]) == "batch")
-    return lancer::runPythonModule("lancer.batch", argc - 2, argv + 2);
+  if (argc >= 2)
+    if (const char* module = lancer::pythonSubcommandModule(argv[1]))
+      return lancer::runPythonModule(module, argc - 2, argv + 2);
   CLI::App app{"lancer: a plugin-based ray tracing engine on Embree"};
   app.require_subcommand(1);
   std::string scenePath;

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <vector>
 
 namespace lancer {
@@ -25,15 +26,31 @@ bool isExecutable(const fs::path& p) {
   return !p.empty() && ::access(p.c_str(), X_OK) == 0;
 }
 
+// Inside an installed package (PREFIX/lib/pythonX.Y/site-packages/lancer/bin/lancer): the
+// interpreter of that prefix, PREFIX/bin/pythonX.Y.
+fs::path interpreterOfInstall(const fs::path& dir) {
+  if (dir.filename() != "bin" || dir.parent_path().filename() != "lancer") return {};
+  fs::path site = dir.parent_path().parent_path(), version = site.parent_path();
+  if (site.filename() != "site-packages" || version.filename().string().rfind("python", 0) != 0) return {};
+  return version.parent_path().parent_path() / "bin" / version.filename();
+}
+
 }  // namespace
 
 std::string findPython() {
   if (const char* env = std::getenv("LANCER_PYTHON"); env && *env) return env;
-  if (fs::path beside = executableDir() / "python3"; isExecutable(beside)) return beside.string();
-#ifdef LANCER_CONFIGURED_PYTHON
-  if (isExecutable(LANCER_CONFIGURED_PYTHON)) return LANCER_CONFIGURED_PYTHON;
-#endif
+  const fs::path dir = executableDir();
+  if (fs::path installed = interpreterOfInstall(dir); isExecutable(installed)) return installed.string();
+  if (fs::path beside = dir / "python3"; isExecutable(beside)) return beside.string();
+  const std::string configured = LANCER_CONFIGURED_PYTHON;  // empty in a wheel
+  if (!configured.empty() && isExecutable(configured)) return configured;
   return "python3";
+}
+
+const char* pythonSubcommandModule(const std::string& subcommand) {
+  static const std::map<std::string, const char*> modules{{"batch", "lancer.batch"}};
+  auto it = modules.find(subcommand);
+  return it == modules.end() ? nullptr : it->second;
 }
 
 int runPythonModule(const std::string& module, int argc, char** argv) {

@@ -7,11 +7,16 @@ namespace lancer {
 
 // The interpreter, first found of:
 //   1. $LANCER_PYTHON (the wheel's `lancer` entry point sets it to its own interpreter);
-//   2. python3 beside this executable (an install into a venv's bin/);
-//   3. the interpreter recorded when this build was configured (LANCER_PYTHON in CMake:
-//      the repository's .venv, which `make` fills);
-//   4. python3 on PATH.
+//   2. for the executable of an installed wheel (PREFIX/lib/pythonX.Y/site-packages/lancer/
+//      bin/lancer), PREFIX/bin/pythonX.Y;
+//   3. python3 beside this executable;
+//   4. the interpreter recorded when this build was configured (LANCER_PYTHON in CMake:
+//      the repository's .venv, which `make` fills; empty in a wheel);
+//   5. python3 on PATH.
 std::string findPython();
+
+// The module of a subcommand written in Python ("batch": "lancer.batch"), or null.
+const char* pythonSubcommandModule(const std::string& subcommand);
 
 // Replaces this process with `PYTHON -m module ARGS...` (args: what followed the
 // subcommand). In a build tree (bin/../python/lancer exists) that folder goes first on

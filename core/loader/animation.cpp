@@ -4,27 +4,33 @@
 #include <optional>
 
 #include "core/error.h"
+#include "core/loader/json_path.h"
 
 namespace lancer {
 
 namespace {
 
-// a + (b - a) s where a and b have the same shape (see animation.h); nullopt otherwise.
-std::optional<Json> interpolate(const Json& a, const Json& b, double s) {
+// The value between keyframes (f0, a) and (f1, b) at frame f, where a and b have the same
+// shape (see animation.h); nullopt otherwise. As (a (f1 - f) + b (f - f0)) / (f1 - f0): exact
+// at the keys, and for integers in integer arithmetic, so that keys 0 and 55 over 11 frames
+// give 15 at frame 3, not 14.999999999999998.
+std::optional<Json> interpolate(const Json& a, const Json& b, int64_t f0, int64_t f1, int64_t f) {
   if (a.is_number() && b.is_number()) {
-    double x = a.get<double>(), y = b.get<double>();
-    double v = x + (y - x) * s;
-    // Integers stay integers where the value lands on one (an integer key such as
-    // film.spp reads it); elsewhere a fraction, which such a key refuses with its path.
-    if (a.is_number_integer() && b.is_number_integer() && v == std::floor(v) && std::fabs(v) < 9e15)
-      return Json(int64_t(v));
-    return Json(v);
+    const int64_t span = f1 - f0;
+    if (a.is_number_integer() && b.is_number_integer()) {
+      const __int128 numerator =
+          __int128(a.get<int64_t>()) * (f1 - f) + __int128(b.get<int64_t>()) * (f - f0);
+      if (numerator % span == 0) return Json(int64_t(numerator / span));
+      return Json(double(numerator) / double(span));
+    }
+    const double x = a.get<double>(), y = b.get<double>();
+    return Json((x * double(f1 - f) + y * double(f - f0)) / double(span));
   }
   if (a.is_array() && b.is_array()) {
     if (a.size() != b.size()) return std::nullopt;
     Json out = Json::array();
     for (size_t i = 0; i < a.size(); ++i) {
-      std::optional<Json> v = interpolate(a[i], b[i], s);
+      std::optional<Json> v = interpolate(a[i], b[i], f0, f1, f);
       if (!v) return std::nullopt;
       out.push_back(std::move(*v));
     }
@@ -36,7 +42,7 @@ std::optional<Json> interpolate(const Json& a, const Json& b, double s) {
     for (auto it = a.begin(); it != a.end(); ++it) {
       auto other = b.find(it.key());
       if (other == b.end()) return std::nullopt;
-      std::optional<Json> v = interpolate(it.value(), *other, s);
+      std::optional<Json> v = interpolate(it.value(), *other, f0, f1, f);
       if (!v) return std::nullopt;
       out[it.key()] = std::move(*v);
     }
@@ -109,35 +115,6 @@ const Json* animationSection(const Json& json, const std::string& name) {
 
 }  // namespace
 
-void setJsonPath(Json& json, const std::string& key, Json value, const std::string& where) {
-  Json* node = &json;
-  size_t i = 0;
-  while (i < key.size()) {
-    if (key[i] == '.') ++i;
-    if (i < key.size() && key[i] == '[') {
-      size_t close = key.find(']', i);
-      if (close == std::string::npos) throw Error(where + ": unclosed '['");
-      std::string digits = key.substr(i + 1, close - i - 1);
-      if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
-        throw Error(where + ": expected a list index, got '[" + digits + "]'");
-      size_t index = std::stoul(digits);
-      if (!node->is_array() || index >= node->size())
-        throw Error(where + ": " + key.substr(0, close + 1) + " is not an existing list entry");
-      node = &(*node)[index];
-      i = close + 1;
-    } else {
-      size_t end = key.find_first_of(".[", i);
-      std::string part = key.substr(i, end == std::string::npos ? std::string::npos : end - i);
-      if (part.empty()) throw Error(where + ": empty key name in '" + key + "'");
-      if (node->is_null()) *node = Json::object();  // a key the scene does not have yet
-      if (!node->is_object()) throw Error(where + ": " + key.substr(0, i - 1) + " is not an object");
-      node = &(*node)[part];
-      i = end == std::string::npos ? key.size() : end;
-    }
-  }
-  *node = std::move(value);
-}
-
 void applyAnimation(Json& json, const std::string& name) {
   const Json* section = animationSection(json, name);
   if (!section || !section->contains("keys")) return;
@@ -151,14 +128,30 @@ void applyAnimation(Json& json, const std::string& name) {
     size_t at = 0;
     while (at + 1 < list.size() && list[at + 1][0].get<double>() <= frame) ++at;
     Json value = list[at][1];
-    double f0 = list[at][0].get<double>();
-    if (at + 1 < list.size() && frame > f0) {
-      double f1 = list[at + 1][0].get<double>();
-      if (std::optional<Json> v = interpolate(list[at][1], list[at + 1][1], (frame - f0) / (f1 - f0)))
+    int f0 = 0, f1 = 0;
+    readFrame(list[at][0], f0);
+    if (at + 1 < list.size() && frame > f0 && readFrame(list[at + 1][0], f1)) {
+      if (std::optional<Json> v = interpolate(list[at][1], list[at + 1][1], f0, f1, frame))
         value = std::move(*v);
     }
     setJsonPath(json, k.key(), std::move(value), name + ": " + keyPath(k.key()));
   }
+}
+
+std::string animationOrigin(const Json& json, const std::string& message) {
+  if (!json.is_object() || !json.contains("animation") || !json["animation"].is_object() ||
+      !json["animation"].contains("keys") || !json["animation"]["keys"].is_object())
+    return "";
+  for (auto k = json["animation"]["keys"].begin(); k != json["animation"]["keys"].end(); ++k) {
+    const std::string& path = k.key();
+    for (const char* after : {":", ".", "["})
+      if (message.find(": " + path + after) != std::string::npos) {
+        int frame = 0;
+        if (json.contains("frame")) readFrame(json["frame"], frame);
+        return " (animated: " + keyPath(path) + " at frame " + std::to_string(frame) + ")";
+      }
+  }
+  return "";
 }
 
 FrameRange animationFrames(const Json& json, const std::string& name) {

@@ -41,8 +41,9 @@ void applyAnimation(Json& json, const std::string& name);
 // {frame, frame} for a scene without animation.
 FrameRange animationFrames(const Json& json, const std::string& name);
 
-// Sets the value at a --set path ("objects[1].radius", "film.width"): list entries must
-// exist; object keys are created. Errors: Error(where + ": " + problem).
-void setJsonPath(Json& json, const std::string& path, Json value, const std::string& where);
+// The animated paths of json whose value an error message names ("objects[0].material"),
+// as " (animated: animation.keys["objects[0].material"] at frame 3)", or "": a value the
+// animation set fails at its target path, and this says where it came from.
+std::string animationOrigin(const Json& json, const std::string& message);
 
 }  // namespace lancer

@@ -13,6 +13,7 @@
 #include "core/integrators/integrator.h"
 #include "core/lights/area_light.h"
 #include "core/loader/animation.h"
+#include "core/loader/json_path.h"
 #include "core/media/media_params.h"
 #include "core/plugin/build_context.h"
 #include "core/sampling/sample_stream.h"
@@ -427,8 +428,17 @@ std::unique_ptr<RenderScene> loadJson(nlohmann::ordered_json json, const std::st
   if (!parsed || !overrides.empty() || json.contains("animation")) checkJsonValues(json, name);
   scene->json = json;
   scene->hash = fnv1a(json.dump());
+  AssetCache::global().limitBytes();  // a bad $LANCER_ASSET_CACHE fails here, not at a scene key
   BuildContext context(name, baseDir, maxMemory);
-  build(scene->json, *scene, context, timer);
+  try {
+    build(scene->json, *scene, context, timer);
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const Error& e) {
+    if (std::string origin = animationOrigin(scene->json, e.what()); !origin.empty())
+      throw Error(e.what() + origin);
+    throw;
+  }
   analyseEffects(*scene, *scene->integrator);
   // A pass whose effect the analysis turned down (a light's deep shadow map in a scene
   // with no hair) is not run: its entry in the report says why.

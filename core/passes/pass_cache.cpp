@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -72,29 +73,34 @@ PassCacheLock::PassCacheLock(const Pass& pass, const std::string& key, const std
   std::error_code ec;
   fs::create_directories(path.parent_path(), ec);
   path.replace_extension(".lock");
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) return;
-  path_ = path.string();
-  while (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    if (errno != EWOULDBLOCK && errno != EINTR) {  // a file system without locks
-      ::close(fd_);
-      fd_ = -1;
+  for (;;) {
+    int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) return;  // no lock file can be made here: no lock
+    while (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      if ((errno != EWOULDBLOCK && errno != EINTR) || cancel.load()) {  // no locks here, or cancelled
+        ::close(fd);
+        return;
+      }
+      waited_ = true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    // The holder before us removes the file when it is done: a lock on a file no longer
+    // in the folder holds nothing, so take the one that is there now.
+    struct stat held, named;
+    if (::fstat(fd, &held) == 0 && ::stat(path.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
+        held.st_dev == named.st_dev) {
+      fd_ = fd;
+      path_ = path.string();
       return;
     }
-    waited_ = true;
-    if (cancel.load()) return;  // the caller sees the cancel and stops
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ::close(fd);
   }
 }
 
 PassCacheLock::~PassCacheLock() {
   if (fd_ < 0) return;
-  // Removed while held, so no lock file stays behind. A process already waiting on this
-  // file then locks a file no longer in the folder, while a newcomer makes a new one: both
-  // may compute. That costs time, never correctness: the entry is written whole and
-  // renamed, and the waiter reads the cache again before computing.
-  ::unlink(path_.c_str());
-  ::close(fd_);  // releases the lock
+  ::unlink(path_.c_str());  // while held: no lock file stays behind
+  ::close(fd_);             // releases the lock
 }
 
 std::unique_ptr<PassResult> readCachedResult(const Pass& pass, const std::string& key) {

@@ -37,15 +37,17 @@ bool writeCachedResult(const Pass& pass, const std::string& key, const PassResul
 
 // Held while a process computes (pass, key), so that other processes of the machine (the
 // workers of a batch, sharing $LANCER_CACHE_DIR) wait for that result instead of computing
-// it too: an flock on passes/TYPE/KEY.lock, taken in steps of 20 ms while `cancel` stays
-// false, the file removed when released. Best effort: a folder where no lock file can be made gives no lock,
-// and every process computes, as before.
+// it too: an flock on passes/TYPE/KEY.lock, polled every 20 ms while `cancel` stays false,
+// and the file removed while still held when done. Best effort: where no lock file can be
+// made, or the file system has no locks, or the wait is cancelled, nothing is held (held()
+// false) and the caller computes, as it would without a lock.
 class PassCacheLock {
  public:
   PassCacheLock(const Pass& pass, const std::string& key, const std::atomic<bool>& cancel);
   ~PassCacheLock();
   PassCacheLock(const PassCacheLock&) = delete;
   PassCacheLock& operator=(const PassCacheLock&) = delete;
+  bool held() const { return fd_ >= 0; }
   bool waited() const { return waited_; }  // another process held it first
 
  private:

@@ -22,14 +22,15 @@ std::string AssetCache::keyOf(const std::string& kind, const fs::path& file, con
   if (ec) return "";
   const auto mtime = fs::last_write_time(canonical, ec);
   if (ec) return "";
-  // '\n' cannot occur in a kind or a variant, and the path is followed by two numbers.
-  return kind + '\n' + canonical.string() + '\n' + std::to_string(size) + '\n' +
-         std::to_string(mtime.time_since_epoch().count()) + '\n' + variant;
+  // Each part with its length first: no two different keys read the same.
+  std::string key;
+  for (const std::string& part : {kind, canonical.string(), std::to_string(size),
+                                  std::to_string(mtime.time_since_epoch().count()), variant})
+    key += std::to_string(part.size()) + ':' + part + ';';
+  return key;
 }
 
-std::shared_ptr<const void> AssetCache::find(const std::string& kind, const fs::path& file,
-                                             const std::string& variant, bool* reused) {
-  const std::string key = keyOf(kind, file, variant);
+std::shared_ptr<const void> AssetCache::find(const std::string& kind, const std::string& key, bool* reused) {
   std::lock_guard lock(mutex_);
   auto it = key.empty() ? entries_.end() : entries_.find(key);
   if (it == entries_.end()) {
@@ -42,13 +43,11 @@ std::shared_ptr<const void> AssetCache::find(const std::string& kind, const fs::
   return it->second.first.value;
 }
 
-void AssetCache::insert(const std::string& kind, const fs::path& file, const std::string& variant,
-                        std::shared_ptr<const void> value, uint64_t bytes) {
-  const std::string key = keyOf(kind, file, variant);
+void AssetCache::insert(const std::string& key, std::shared_ptr<const void> value, uint64_t bytes) {
   std::lock_guard lock(mutex_);
-  // Not kept: a file that cannot be identified, a cache turned off, a value beyond the
-  // whole limit, a concurrent load that kept its own.
-  if (key.empty() || bytes > limitLocked() || entries_.count(key)) return;
+  // Not kept: a cache turned off, a value beyond the whole limit, a concurrent load that
+  // kept its own.
+  if (bytes > limitLocked() || entries_.count(key)) return;
   recency_.push_front(key);
   entries_.emplace(key, std::make_pair(Entry{std::move(value), bytes}, recency_.begin()));
   evict();

@@ -48,10 +48,13 @@ class AssetCache {
                                const std::string& variant,
                                const std::function<std::shared_ptr<const T>()>& load,
                                const std::function<uint64_t(const T&)>& bytes, bool* reused = nullptr) {
-    std::shared_ptr<const void> found = find(kind, file, variant, reused);
+    // The file's identity is taken once, before reading: a file replaced while it is read
+    // is kept under the identity it had before, so the next scene sees the change.
+    const std::string key = keyOf(kind, file, variant);
+    std::shared_ptr<const void> found = find(kind, key, reused);
     if (found) return std::static_pointer_cast<const T>(found);
     std::shared_ptr<const T> value = load();
-    insert(kind, file, variant, value, bytes(*value));
+    if (!key.empty() && keyOf(kind, file, variant) == key) insert(key, value, bytes(*value));
     return value;
   }
 
@@ -69,10 +72,8 @@ class AssetCache {
     std::shared_ptr<const void> value;
     uint64_t bytes = 0;
   };
-  std::shared_ptr<const void> find(const std::string& kind, const std::filesystem::path& file,
-                                   const std::string& variant, bool* reused);
-  void insert(const std::string& kind, const std::filesystem::path& file, const std::string& variant,
-              std::shared_ptr<const void> value, uint64_t bytes);
+  std::shared_ptr<const void> find(const std::string& kind, const std::string& key, bool* reused);
+  void insert(const std::string& key, std::shared_ptr<const void> value, uint64_t bytes);
   void evict();                  // with mutex_ held
   uint64_t limitLocked() const;  // with mutex_ held
   static std::string keyOf(const std::string& kind, const std::filesystem::path& file,

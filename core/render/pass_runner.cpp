@@ -25,14 +25,14 @@ std::vector<PassRecord> runPasses(const Scene& scene, RenderControl& control, in
     }
     // Computing: under the key's lock, so that a process that started on the same key
     // first finishes and this one reads its result (the workers of a batch share a bake).
+    // The cache is read again once the lock is taken: the holder may have finished
+    // between the first read and now, whether this process waited for it or not.
     std::optional<PassCacheLock> lock;
     if (!result && record.cacheable) {
       lock.emplace(pass, record.key, control.cancel);
       if (control.cancel.load()) throw Cancelled();
-      if (lock->waited()) {
-        result = readCachedResult(pass, record.key);
-        record.reused = result != nullptr;
-      }
+      result = readCachedResult(pass, record.key);
+      record.reused = result != nullptr;
     }
     if (!result) {
       PassContext context(control.cancel, control.passDone, control.passTotal, threads);

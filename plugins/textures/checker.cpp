@@ -34,7 +34,8 @@ class CheckerTexture final : public Texture {
       parity = long(std::floor(q.uv.x * scale_)) + long(std::floor(q.uv.y * scale_));
     } else {
       const Vec3f& p = space_ == Space::Object ? q.objectP : q.p;
-      parity = long(std::floor(p.x * scale_)) + long(std::floor(p.y * scale_)) + long(std::floor(p.z * scale_));
+      parity =
+          long(std::floor(p.x * scale_)) + long(std::floor(p.y * scale_)) + long(std::floor(p.z * scale_));
     }
     return (parity & 1) ? color2_ : color1_;
   }

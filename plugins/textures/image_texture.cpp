@@ -189,7 +189,8 @@ class ImageTexture final : public Texture {
     OIIO::TextureSystem& ts = textureSystem();
     ts_ = &ts;
     std::shared_ptr<const Preparation> prep = context.readAsset<Preparation>(
-        p, "file", "texture", conversion.fromColorSpace + "|" + conversion.wrapModes,
+        p, "file", "texture",
+        textures::conversionKey(conversion) + '\n' + textures::textureCacheDir().string(),
         [&](const std::filesystem::path&) {
           Preparation out;
           try {
@@ -204,7 +205,16 @@ class ImageTexture final : public Texture {
           return out;
         },
         [](const Preparation& t) { return sizeof(Preparation) + t.prepared.file.size(); });
-    const textures::PreparedTexture& prepared = prep->prepared;
+    textures::PreparedTexture prepared = prep->prepared;
+    std::error_code gone;
+    if (prepared.converted && !std::filesystem::exists(prepared.file, gone)) {
+      // The converted file was removed from the disk cache since: made again.
+      try {
+        prepared = textures::prepareTexture(source, conversion);
+      } catch (const std::exception& e) {
+        p.fail("file", withSceneName(e.what(), path, given));
+      }
+    }
 
     OIIO::TextureSystem::Perthread* info = textureThreadInfo();
     const OIIO::ustring file(prepared.file);

@@ -73,7 +73,9 @@ inline Color blendColors(const Color& a, const Color& b, float t) {
 class TwoColorSolid : public Texture {
  public:
   explicit TwoColorSolid(const Params& p);
-  Color evaluate(const TextureQuery& q) const override { return blendColors(color1_, color2_, evaluateScalar(q)); }
+  Color evaluate(const TextureQuery& q) const override {
+    return blendColors(color1_, color2_, evaluateScalar(q));
+  }
   Color maxValue() const override { return max(color1_, color2_); }
 
  protected:

@@ -132,6 +132,24 @@ fs::path textureCacheDir() {
   return cacheDir() / "textures";
 }
 
+std::string conversionKey(const Conversion& conversion) {
+  const bool colorConvert = !conversion.fromColorSpace.empty();
+  std::ostringstream key;
+  key << (colorConvert ? conversion.fromColorSpace + " -> " + conversion.toColorSpace : "as stored") << '\n'
+      << conversion.wrapModes;
+  if (colorConvert) {
+    // The conversion depends on the OCIO config too: its path, size and date.
+    std::error_code configError;
+    const uintmax_t configSize = fs::file_size(conversion.configPath, configError);
+    const auto configTime = fs::last_write_time(conversion.configPath, configError);
+    key << '\n'
+        << conversion.configPath << '\n'
+        << (configError ? 0 : configSize) << '\n'
+        << (configError ? 0 : configTime.time_since_epoch().count());
+  }
+  return key.str();
+}
+
 PreparedTexture prepareTexture(const SourceImage& source, const Conversion& conversion) {
   const bool colorConvert = !conversion.fromColorSpace.empty();
   if (source.tiled && source.mipmapped && !colorConvert) return {source.path, false, false};
@@ -146,16 +164,7 @@ PreparedTexture prepareTexture(const SourceImage& source, const Conversion& conv
       << source.path << '\n'
       << size << '\n'
       << mtime.time_since_epoch().count() << '\n'
-      << (colorConvert ? conversion.fromColorSpace + " -> " + conversion.toColorSpace : "as stored") << '\n'
-      << conversion.wrapModes;
-  if (colorConvert) {
-    // The conversion depends on the OCIO config too: its path, size and date.
-    std::error_code configError;
-    const uintmax_t configSize = fs::file_size(conversion.configPath, configError);
-    const auto configTime = fs::last_write_time(conversion.configPath, configError);
-    key << '\n' << conversion.configPath << '\n' << (configError ? 0 : configSize) << '\n'
-        << (configError ? 0 : configTime.time_since_epoch().count());
-  }
+      << conversionKey(conversion);
   const std::string name = hex(fnv1a(key.str()));
 
   const fs::path dir = textureCacheDir();

@@ -44,6 +44,10 @@ struct PreparedTexture {
   bool reused = false;     // ... that an earlier build had made
 };
 
+// What of a conversion its result depends on (colour spaces, wrap modes, the OCIO config's
+// path, size and date): part of the cache entry's name, and of the asset cache's key.
+std::string conversionKey(const Conversion& conversion);
+
 // The source itself when it is tiled, MIP-mapped and needs no colour conversion;
 // otherwise the cache entry for it, made now if missing. Throws std::runtime_error.
 PreparedTexture prepareTexture(const SourceImage& source, const Conversion& conversion);

@@ -50,7 +50,7 @@ std::unique_ptr<Medium> makeVdbMedium(const Params& params, BuildContext& contex
   const uint64_t estimate = ec ? 0 : kExpansion * fileBytes;
   context.reserveMemory(params, "file", estimate, "OpenVDB grids (estimated from the file's size)");
   std::string variant;
-  for (const VdbGridRequest& r : requests) variant += r.name + "\n";
+  for (const VdbGridRequest& r : requests) variant += std::to_string(r.name.size()) + ':' + r.name + ';';
   // Grids are shared read-only (ConstPtr): a later scene naming the same grids of the same
   // unchanged file reuses them (core/plugin/asset_cache.h).
   using Grids = std::vector<openvdb::FloatGrid::ConstPtr>;

@@ -63,6 +63,11 @@ class Scene:
     def height(self):
         return self._native.height
 
+    @property
+    def input_files(self):
+        """Every file the scene read (meshes, textures, grids...), as absolute paths."""
+        return list(self._native.input_files)
+
     def info(self):
         """The scene analysis (effects and why, plugins, load phases) as a dict."""
         return json.loads(self._native.info())

@@ -53,15 +53,21 @@ class BatchError(lancer.LancerError):
 # ---------------------------------------------------------------------------- the scene
 
 
-def _scene_payload(scene, base_dir, overrides):
-    """(payload, display name, content hash): what the workers need to load the scene."""
+def _scene_payload(scene, base_dir, overrides, max_memory):
+    """(payload, display name, content hash): what the workers need to load the scene. The
+    hash covers the scene's content, its folder, the overrides, the memory limit and
+    lancer's version; the files the scene reads are checked per output (the manifest)."""
     overrides = [str(o) for o in overrides]
     if callable(scene):
         import cloudpickle
+        import marshal
         function = cloudpickle.dumps(scene)
         payload = {"kind": "function", "function": function, "name": getattr(scene, "__name__", "scene"),
                    "base_dir": os.path.abspath(base_dir or os.getcwd()), "overrides": overrides}
-        content = function
+        # cloudpickle names a function of an importable module instead of copying it: its
+        # code goes into the hash too, so that an edited function renders again.
+        code = getattr(scene, "__code__", None)
+        content = function + (marshal.dumps(code) if code is not None else b"")
     elif isinstance(scene, dict):
         text, found = lancer._dict_to_json(scene, "<dict>")
         if found:
@@ -80,8 +86,10 @@ def _scene_payload(scene, base_dir, overrides):
         payload = {"kind": "json", "text": data.decode("utf-8", errors="replace"), "name": path,
                    "base_dir": os.path.dirname(os.path.abspath(path)), "overrides": overrides}
         content = data
+    payload["max_memory"] = max_memory
     digest = hashlib.sha256()
-    for part in (content, payload["base_dir"].encode(), json.dumps(overrides).encode()):
+    for part in (content, payload["base_dir"].encode(), json.dumps(overrides).encode(), str(max_memory).encode(),
+                 lancer.__version__.encode()):
         digest.update(hashlib.sha256(part).digest())
     return payload, payload["name"], digest.hexdigest()
 
@@ -150,10 +158,14 @@ def _write_json_atomic(path, data):
 
 
 def _finished(out, manifest, output, key):
-    """True when output is in the manifest for this job and its file still matches."""
+    """True when output is in the manifest for this job, its file still matches, and every
+    file its scene read (mesh, texture, grid) still has the size and date it had then."""
     entry = manifest["outputs"].get(output)
     path = os.path.join(out, output)
     if not entry or entry.get("key") != key or not os.path.isfile(path):
+        return False
+    inputs = entry.get("inputs", [])
+    if _batch_tasks.file_identities([i[0] for i in inputs]) != inputs:
         return False
     return os.path.getsize(path) == entry.get("bytes") and _batch_tasks.sha256_of(path) == entry.get("sha256")
 
@@ -162,9 +174,9 @@ def _job_key(scene_hash, frame, crop):
     return hashlib.sha256(f"{scene_hash}|{frame}|{crop}".encode()).hexdigest()[:32]
 
 
-def _merge_tiles(out, output, tile_records, width, height):
-    """Merges the tiles' EXRs (each the full film, its crop rendered) into out/output;
-    returns the merged file's record."""
+def _merge_tiles(out, output, tile_records, width, height, scene_hash):
+    """Merges the tiles' EXRs (each the full film, its crop rendered) into out/output, and
+    their reports into its report; returns the merged file's record."""
     merged, names, attributes = None, None, None
     for record in tile_records:
         data, tile_names, tile_attributes = lancer._lancer.read_exr(os.path.join(out, record["output"]))
@@ -174,10 +186,19 @@ def _merge_tiles(out, output, tile_records, width, height):
             attributes = {k: v for k, v in tile_attributes.items() if k.startswith("lancer:")}
         x0, y0, x1, y1 = record["crop"]
         merged[y0:y1, x0:x1] = data[y0:y1, x0:x1]
-    attributes.pop("lancer:scene_hash", None)  # each tile's scene had its own crop
+    attributes["lancer:scene_hash"] = scene_hash  # the uncropped scene's, not a tile's
     attributes["lancer:tiles"] = len(tile_records)
     path = os.path.join(out, output)
     lancer._lancer.write_exr(merged, names, attributes, path)
+    tiles = []
+    for record in tile_records:
+        with open(os.path.join(out, record["output"][:-4] + ".report.json")) as f:
+            tiles.append(json.load(f))
+    _write_json_atomic(os.path.join(out, output[:-4] + ".report.json"), {
+        "scene_hash": scene_hash, "tiles": len(tiles), "crops": [r["crop"] for r in tile_records],
+        "rays": {"total": sum(t["rays"]["total"] for t in tiles)},
+        "nonfinite_samples": sum(t["nonfinite_samples"] for t in tiles),
+        "render_seconds": sum(t["phases_seconds"]["render"] for t in tiles), "tile_reports": tiles})
     return {"sha256": _batch_tasks.sha256_of(path), "bytes": os.path.getsize(path)}
 
 
@@ -195,13 +216,16 @@ def _progress_bar(total, enabled):
 
 
 def render(scene, out, frames=None, tiles=None, workers=2, threads=1, scheduler=None, overrides=(),
-           base_dir=None, allowed_failures=DEFAULT_ALLOWED_FAILURES, progress=True, log=None):
+           base_dir=None, allowed_failures=DEFAULT_ALLOWED_FAILURES, progress=True, log=None, max_memory=None):
     """Renders `frames` of `scene` (a JSON path, a dict, or a function frame -> dict) into
     the folder `out`, each frame (or each of its tiles=(nx, ny)) one Dask task. frames:
     an iterable of frames, default the scene's animation.frames (or its frame). workers:
     processes of a LocalCluster, used when scheduler (an address) is None. threads: the
-    render threads of each task. Returns the batch report as a dict; it is also written to
-    out/batch_report.json and .md."""
+    render threads of each task. max_memory: what each frame's scene may take ("8G"), as
+    lancer.load's. allowed_failures: worker deaths a task may cause (the client's Dask
+    config, which a local cluster's scheduler reads; an external scheduler reads its own:
+    DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES). Returns the batch report as a dict; it
+    is also written to out/batch_report.json and .md."""
     try:
         from dask import config as dask_config
         from distributed import Client, LocalCluster, as_completed
@@ -212,11 +236,12 @@ def render(scene, out, frames=None, tiles=None, workers=2, threads=1, scheduler=
 
     wall_start = time.perf_counter()
     say = log or (lambda line: None)
-    payload, name, scene_hash = _scene_payload(scene, base_dir, overrides)
+    lancer._memory_limit(max_memory)  # a bad size fails here, once
+    payload, name, scene_hash = _scene_payload(scene, base_dir, overrides, max_memory)
     if frames is None:
         if payload["kind"] != "json":
             raise BatchError("render: frames: a scene function needs its frames")
-        first, last = lancer._lancer.animation_frames(payload["text"], payload["name"])
+        first, last = lancer._lancer.animation_frames(payload["text"], payload["name"], payload["overrides"])
         frames = range(first, last + 1)
     frames = [int(f) for f in frames]
     if not frames or any(f < 0 for f in frames):
@@ -237,6 +262,9 @@ def render(scene, out, frames=None, tiles=None, workers=2, threads=1, scheduler=
             path = os.environ.get("PYTHONPATH", "")
             if package_parent not in path.split(os.pathsep):
                 os.environ["PYTHONPATH"] = package_parent + (os.pathsep + path if path else "")
+            # The asset cache of each worker: a share of a quarter of the memory, unless given.
+            os.environ.setdefault("LANCER_ASSET_CACHE",
+                                  str(lancer._lancer.default_memory_limit() // 4 // max(1, int(workers))))
             cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=40)
             client = Client(cluster)
@@ -277,11 +305,24 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
 
     tile_jobs = {}  # frame -> list of its tile jobs
     pending = []
+    failed_frames = set()
     if tiles:
-        sizes = client.gather([client.submit(_batch_tasks.film_size, scene_future, f, pure=False) for f, _ in jobs])
-        for (f, frame_key), (width, height) in zip(jobs, sizes):
+        probes = [client.submit(_batch_tasks.film_size, scene_future, f, pure=False, retries=1) for f, _ in jobs]
+        for (f, frame_key), probe in zip(jobs, probes):
+            try:
+                film = probe.result()
+            except Exception as e:  # KilledWorker, or a fault of this code: the frame fails, the rest go on
+                film = {"error": f"{type(e).__name__}: {e}"}
+            probe.release()
+            if "error" in film:
+                records[frame_output[f]] = {"output": frame_output[f], "frame": f, "tile": None, "status": "failed",
+                                            "error": film["error"]}
+                say(f"frame {f}: {film['error']}")
+                failed_frames.add(f)
+                continue
+            width, height = film["width"], film["height"]
             windows = tile_windows(width, height, *tiles)
-            tile_jobs[f] = {"key": frame_key, "size": (width, height), "tiles": []}
+            tile_jobs[f] = {"key": frame_key, "size": (width, height), "scene_hash": film["scene_hash"], "tiles": []}
             for i, crop in enumerate(windows):
                 output = f"{TILES_DIR}/{stem}.{f:04d}.tile{i:03d}.exr"
                 job = {"key": _job_key(scene_hash, f, crop), "output": output, "frame": f, "tile": i, "crop": crop}
@@ -294,10 +335,11 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
         pending = [{"key": key, "output": frame_output[f], "frame": f, "tile": None, "crop": None} for f, key in jobs]
 
     bar = _progress_bar(len(pending), progress)
+    # retries=1: a task that raised (a full disk, not a scene error, which is returned) runs
+    # once more; a worker's death is counted apart, by allowed-failures.
     futures = {client.submit(_batch_tasks.render_job, scene_future, job, os.path.abspath(out), int(threads),
-                             key=f"lancer-render-{job['key']}-{int(time.time() * 1e6)}", pure=False, retries=0): job
+                             key=f"lancer-render-{job['key']}-{int(time.time() * 1e6)}", pure=False, retries=1): job
                for job in pending}
-    failed_frames = set()
     # A finished task's result is released at once: Dask recomputes a lost result that a
     # client still holds, so a worker dying later would otherwise render that frame again.
     for future in as_completed(list(futures)):
@@ -314,7 +356,7 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
         records[job["output"]] = record
         if record["status"] == "rendered":
             manifest["outputs"][job["output"]] = {"key": job["key"], "sha256": record["sha256"],
-                                                   "bytes": record["bytes"]}
+                                                   "bytes": record["bytes"], "inputs": record["inputs"]}
             _write_json_atomic(os.path.join(out, MANIFEST), manifest)
         else:
             if job["frame"] not in failed_frames:  # a frame's error once, not once per tile
@@ -333,8 +375,10 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
                                         "error": "a tile failed: " + next(r["error"] for r in tile_records
                                                                           if r["status"] == "failed")}
             continue
-        merged = _merge_tiles(out, frame_output[f], tile_records, *info["size"])
-        manifest["outputs"][frame_output[f]] = {"key": info["key"], **merged}
+        merged = _merge_tiles(out, frame_output[f], tile_records, *info["size"], info["scene_hash"])
+        inputs = next((r["inputs"] for r in tile_records if "inputs" in r),
+                      manifest["outputs"].get(info["tiles"][0]["output"], {}).get("inputs", []))
+        manifest["outputs"][frame_output[f]] = {"key": info["key"], **merged, "inputs": inputs}
         for t in info["tiles"]:
             manifest["outputs"].pop(t["output"], None)
         _write_json_atomic(os.path.join(out, MANIFEST), manifest)
@@ -353,18 +397,20 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
         for t in info["tiles"]:
             records.pop(t["output"], None)
 
-    _remove_stale_temporaries(out)
+    _remove_stale_temporaries(out, stem)
     frames_out = sorted((r for r in records.values() if r.get("tile") is None), key=lambda r: r["frame"])
     return {"scene": name, "scene_hash": scene_hash, "out": os.path.abspath(out), "workers": _worker_count(client),
             "tiles": list(tiles) if tiles else None, "frames": frames_out,
             "failed": [r for r in frames_out if r["status"] == "failed"], "skipped": skipped}
 
 
-def _remove_stale_temporaries(out):
-    """Every task is over: a temporary left in out (".NAME.tmp-PID-N", the write of a worker
-    killed mid-file) belongs to no live writer and is removed."""
+def _remove_stale_temporaries(out, stem):
+    """Every task is over: a temporary of this batch's outputs left in out (".NAME.tmp-PID-N",
+    the write of a worker killed mid-file) belongs to no live writer and is removed. Other
+    files in out (another program's temporaries) are left alone."""
     import glob
-    for pattern in (".*.tmp-*", f"{TILES_DIR}/.*.tmp-*"):
+    for pattern in (f".{glob.escape(stem)}.*.tmp-*", f"{TILES_DIR}/.{glob.escape(stem)}.*.tmp-*",
+                    f".{MANIFEST}.tmp-*", ".batch_report.*.tmp-*"):
         for path in glob.glob(os.path.join(glob.escape(out), pattern)):
             try:
                 os.remove(path)
@@ -421,7 +467,9 @@ def main(argv=None):
     parser.add_argument("--set", action="append", default=[], dest="overrides", metavar="KEY=VALUE",
                         help="override a scene value, e.g. film.spp=4")
     parser.add_argument("--allowed-failures", type=int, default=DEFAULT_ALLOWED_FAILURES,
-                        help="worker deaths a task may cause before it fails (default 3)")
+                        help="worker deaths a task may cause before it fails (default 3; an external "
+                             "scheduler reads its own DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES)")
+    parser.add_argument("--max-memory", help="memory each frame's scene may take, e.g. 8G (as lancer render's)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
 
@@ -445,6 +493,7 @@ def main(argv=None):
         report = render(args.scene, args.out, frames=frames, tiles=tiles, workers=args.workers,
                         threads=args.threads, scheduler=args.scheduler, overrides=args.overrides,
                         allowed_failures=args.allowed_failures, progress=not args.no_progress,
+                        max_memory=args.max_memory,
                         log=lambda line: print(line, file=sys.stderr))
     except lancer.LancerError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -45,6 +45,21 @@ TEST_CASE("Animation.InterpolatesBetweenKeys", "[animation]") {
   CHECK(animatedAt(kCameraPath, 19)["objects"][0]["material"] == "red");
 }
 
+TEST_CASE("Animation.IntegersAreExact", "[animation]") {
+  // 0 -> 55 over 11 frames: 5 a frame. In floating point, 0 + 55 * (3 / 11) is
+  // 14.999999999999998, a fraction an integer key would refuse.
+  const char* text = R"({"film": {}, "animation": {"keys": {"film.spp": [[0, 0], [11, 55]]}}})";
+  for (int f = 0; f <= 11; ++f) {
+    Json j = animatedAt(text, f);
+    CHECK(j["film"]["spp"].is_number_integer());
+    CHECK(j["film"]["spp"] == 5 * f);
+  }
+  // Floats are exact at the keys themselves.
+  const char* floats = R"({"camera": {}, "animation": {"keys": {"camera.fov": [[0, 0.1], [7, 0.7]]}}})";
+  CHECK(animatedAt(floats, 7)["camera"]["fov"].get<double>() == 0.7);
+  CHECK(animatedAt(floats, 0)["camera"]["fov"].get<double>() == 0.1);
+}
+
 TEST_CASE("Animation.HoldsOutsideTheKeys", "[animation]") {
   CHECK(animatedAt(kCameraPath, 0)["camera"]["position"] == Json::parse("[0, 1, 4]"));
   CHECK(animatedAt(kCameraPath, 10)["camera"]["position"] == Json::parse("[0, 1, 4]"));
@@ -106,6 +121,12 @@ TEST_CASE("Animation.FrameOfALoadedScene", "[animation]") {
   CHECK(loadSceneJson(scene, "anim.json", LANCER_SOURCE_DIR)->film.width == 16);
   // An interpolated value an integer key cannot take names that key.
   scene["animation"]["keys"]["film.width"] = Json::parse("[[0, 16], [3, 32]]");
+  // The error names the key where the value landed, and the animation key that set it.
   REQUIRE_THROWS_WITH(loadSceneJson(scene, "anim.json", LANCER_SOURCE_DIR, {"frame=1"}),
-                      Catch::StartsWith("anim.json: film.width: ") && Catch::Contains("21.3"));
+                      Catch::StartsWith("anim.json: film.width: ") && Catch::Contains("21.3") &&
+                          Catch::EndsWith(" (animated: animation.keys[\"film.width\"] at frame 1)"));
+  // The control: an error at a key the animation did not set says nothing of it.
+  scene["film"]["height"] = -1;
+  REQUIRE_THROWS_WITH(loadSceneJson(scene, "anim.json", LANCER_SOURCE_DIR, {"frame=0"}),
+                      Catch::StartsWith("anim.json: film.height: ") && !Catch::Contains("animated"));
 }

@@ -3,6 +3,7 @@ two worker processes, identical to serial renders; a worker killed mid-run; a re
 renders only what is missing; a broken frame; asset loads counted per worker."""
 import json
 import os
+import shutil
 import signal
 import subprocess
 import threading
@@ -105,6 +106,21 @@ def test_rerun_renders_only_what_is_missing(tmp_path):
     assert report["skipped"] == 0
 
 
+def test_a_rerun_renders_again_what_an_edited_asset_changed(tmp_path):
+    # The scene's folder, copied: its mesh is edited between the runs (same content,
+    # another date), which no hash of the scene's JSON would see.
+    shutil.copytree(os.path.dirname(SCENE), tmp_path / "scenes", ignore=shutil.ignore_patterns("*.vdb", "*.exr"))
+    scene = tmp_path / "scenes" / "turntable.json"
+    out = tmp_path / "shot"
+    lancer.batch.render(scene, out=out, frames=range(3), workers=1, overrides=SMALL, progress=False)
+    again = lancer.batch.render(scene, out=out, frames=range(3), workers=1, overrides=SMALL, progress=False)
+    assert again["skipped"] == 3  # the control: nothing changed, nothing renders
+    mesh = tmp_path / "scenes" / "data" / "vase.obj"
+    os.utime(mesh, ns=(mesh.stat().st_atime_ns, mesh.stat().st_mtime_ns + 10**9))
+    edited = lancer.batch.render(scene, out=out, frames=range(3), workers=1, overrides=SMALL, progress=False)
+    assert edited["skipped"] == 0 and [f["status"] for f in edited["frames"]] == ["rendered"] * 3
+
+
 def test_a_killed_worker_still_yields_every_frame(tmp_path):
     from distributed import Client, LocalCluster
     out = tmp_path / "shot"
@@ -183,6 +199,22 @@ def test_a_tiled_render_merges_bit_identical(tmp_path):
     again = lancer.batch.render(SCENE, out=out, frames=[5], tiles=(3, 2), workers=1, overrides=overrides,
                                 progress=False)
     assert again["skipped"] == 1
+
+
+def test_a_broken_frame_of_a_tiled_render_fails_alone(tmp_path):
+    scene = json.loads(open(SCENE).read())
+    scene["animation"]["keys"]["objects[0].material"] = [[0, "glaze"], [1, "nope"], [2, "glaze"]]
+    path = tmp_path / "broken.json"
+    path.write_text(json.dumps(scene))
+    os.symlink(os.path.join(os.path.dirname(SCENE), "data"), tmp_path / "data")
+    lines = []
+    report = lancer.batch.render(path, out=tmp_path / "t", frames=range(3), tiles=(2, 2), workers=2,
+                                 overrides=SMALL, progress=False, log=lines.append)
+    assert [f["frame"] for f in report["failed"]] == [1]
+    assert [f["frame"] for f in report["frames"] if f["status"] == "rendered"] == [0, 2]
+    assert len([line for line in lines if line.startswith("frame 1:")]) == 1
+    merged = json.loads((tmp_path / "t" / "broken.0002.report.json").read_text())
+    assert merged["tiles"] == 4 and merged["rays"]["total"] == sum(t["rays"]["total"] for t in merged["tile_reports"])
 
 
 def test_a_scene_function_gives_each_frame(tmp_path):
