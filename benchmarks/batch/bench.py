@@ -2,7 +2,7 @@
 each rendering with one thread; the Dask path's overhead against a plain loop; the time to
 resume after the batch is killed.
 
-    LANCER_BUILD_DIR=build .venv/bin/python benchmarks/batch/bench.py [--frames 16] [--spp 32]
+    LANCER_BUILD_DIR=build .venv/bin/python benchmarks/batch/bench.py [--frames 16] [--spp 64] [--repeat 3]
 
 Fixed: scenes/turntable.json (240 x 160, whitted, a 7k-triangle mesh and an image texture),
 film.spp as given, frames 0..N-1, one render thread per task, a LocalCluster of worker
@@ -82,32 +82,46 @@ def resume_after_kill(frames, overrides, out):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--frames", type=int, default=16)
-    parser.add_argument("--spp", type=int, default=32)
+    parser.add_argument("--spp", type=int, default=64)
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each; the medians are reported")
     args = parser.parse_args()
     frames = list(range(args.frames))
     overrides = [f"film.spp={args.spp}"]
     tmp = tempfile.mkdtemp(prefix="lancer-bench-batch-")
+    runs = {"loop": [], "one": [], "two": []}
     try:
-        loop_s = plain_loop(frames, overrides, os.path.join(tmp, "loop"))
-        one_s, one = batch(frames, overrides, os.path.join(tmp, "one"), 1)
-        two_s, two = batch(frames, overrides, os.path.join(tmp, "two"), 2)
+        for r in range(args.repeat):  # interleaved, so that a slow spell of the machine hits all three
+            runs["loop"].append((plain_loop(frames, overrides, os.path.join(tmp, f"loop{r}")), None))
+            runs["one"].append(batch(frames, overrides, os.path.join(tmp, f"one{r}"), 1))
+            runs["two"].append(batch(frames, overrides, os.path.join(tmp, f"two{r}"), 2))
         resume_s, landed, rerendered = resume_after_kill(frames, overrides, os.path.join(tmp, "resume"))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+    median = {k: sorted(v, key=lambda run: run[0])[len(v) // 2] for k, v in runs.items()}
+    loop_s, (one_s, one), (two_s, two) = median["loop"][0], median["one"], median["two"]
+    print("wall seconds of each run: " + "; ".join(f"{k} " + ", ".join(f"{t:.2f}" for t, _ in v)
+                                                   for k, v in runs.items()))
     per_frame = loop_s / len(frames)
     fpm = {"loop": 60 * len(frames) / loop_s, "one": 60 * len(frames) / one_s, "two": 60 * len(frames) / two_s}
     task_s = {n: sum(f["seconds"] for f in r["frames"]) / len(frames) for n, r in (("one", one), ("two", two))}
-    print(f"scene: turntable, {len(frames)} frames, {args.spp} spp, one render thread per task")
+    print(f"scene: turntable, {len(frames)} frames, {args.spp} spp, one render thread per task; "
+          f"medians of {args.repeat} runs")
     print(f"{'run':34} {'wall s':>8} {'frames/min':>11} {'task s/frame':>13}")
     print(f"{'plain loop (one process)':34} {loop_s:8.2f} {fpm['loop']:11.1f} {per_frame:13.3f}")
     print(f"{'lancer.batch, 1 worker':34} {one_s:8.2f} {fpm['one']:11.1f} {task_s['one']:13.3f}")
     print(f"{'lancer.batch, 2 workers':34} {two_s:8.2f} {fpm['two']:11.1f} {task_s['two']:13.3f}")
-    print(f"2 workers / 1 worker (frames per minute): {fpm['two'] / fpm['one']:.2f}  (target 1.8)")
+    # Without the cluster's start-up (about a second, once per batch, however long it runs):
+    # the rate a long batch settles at.
+    steady = {n: 60 * len(frames) / (r["wall_seconds"] - r["cluster_seconds"]) for n, r in (("one", one), ("two", two))}
+    print(f"2 workers / 1 worker (frames per minute): {fpm['two'] / fpm['one']:.2f} with the cluster's start-up, "
+          f"{steady['two'] / steady['one']:.2f} without it ({one['cluster_seconds']:.2f} s and "
+          f"{two['cluster_seconds']:.2f} s)  (target 1.8)")
     print(f"Dask path, 1 worker / plain loop (wall time): {one_s / loop_s:.2f}")
     print(f"resume after a kill: {landed} frames had landed; the rerun rendered {rerendered} in {resume_s:.2f} s "
           f"({resume_s - rerendered * per_frame / 2:.2f} s beyond their render time on 2 workers)")
-    print(json.dumps({"frames": len(frames), "spp": args.spp, "loop_seconds": loop_s, "one_worker_seconds": one_s,
+    print(json.dumps({"frames": len(frames), "spp": args.spp, "repeat": args.repeat, "loop_seconds": loop_s, "one_worker_seconds": one_s,
                       "two_worker_seconds": two_s, "speedup_two_over_one": fpm["two"] / fpm["one"],
+                      "speedup_two_over_one_without_startup": steady["two"] / steady["one"],
                       "dask_overhead_ratio": one_s / loop_s, "resume_seconds": resume_s,
                       "resume_landed": landed, "resume_rendered": rerendered}))
 

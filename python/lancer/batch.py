@@ -255,7 +255,12 @@ def render(scene, out, frames=None, tiles=None, workers=2, threads=1, scheduler=
     manifest = _read_manifest(out)
 
     cluster = None
-    with dask_config.set({"distributed.scheduler.allowed-failures": int(allowed_failures)}):
+    # worker-saturation 1.0: a worker holds only the tasks it runs (one per thread), none
+    # queued behind them, so that a worker's death counts against its running task alone
+    # (the scheduler counts a death against every task assigned to that worker).
+    with dask_config.set({"distributed.scheduler.allowed-failures": int(allowed_failures),
+                          "distributed.scheduler.worker-saturation": 1.0}):
+        cluster_start = time.perf_counter()
         if scheduler is None:
             # The workers import lancer from where this process did.
             package_parent = os.path.dirname(os.path.dirname(os.path.abspath(lancer.__file__)))
@@ -270,6 +275,7 @@ def render(scene, out, frames=None, tiles=None, workers=2, threads=1, scheduler=
             client = Client(cluster)
         else:
             client = Client(scheduler)
+        cluster_seconds = time.perf_counter() - cluster_start
         try:
             report = _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, threads,
                           progress, say, as_completed, KilledWorker)
@@ -278,6 +284,7 @@ def render(scene, out, frames=None, tiles=None, workers=2, threads=1, scheduler=
             if cluster is not None:
                 cluster.close()
     report["wall_seconds"] = time.perf_counter() - wall_start
+    report["cluster_seconds"] = cluster_seconds  # starting (or joining) the cluster, in wall_seconds
     done = [f for f in report["frames"] if f["status"] in ("rendered", "skipped")]
     report["frames_per_minute"] = 60 * len(done) / report["wall_seconds"] if report["wall_seconds"] > 0 else 0
     _write_reports(out, report)
@@ -297,6 +304,8 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
         if _finished(out, manifest, frame_output[f], key):
             records[frame_output[f]] = {"output": frame_output[f], "frame": f, "tile": None, "status": "skipped",
                                         "key": key}
+            if tiles:  # tiles a run merged but had no time to remove
+                _remove_files(os.path.join(out, TILES_DIR), _glob_literal(f"{stem}.{f:04d}.tile") + "*")
             continue
         jobs.append((f, key))
     skipped = len(records)
@@ -359,6 +368,12 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
                                                    "bytes": record["bytes"], "inputs": record["inputs"]}
             _write_json_atomic(os.path.join(out, MANIFEST), manifest)
         else:
+            # An output of another job (an earlier scene) would pass for this job's frame.
+            entry = manifest["outputs"].get(job["output"])
+            if entry and entry.get("key") != job["key"]:
+                _remove_files(out, _glob_literal(job["output"][:-4] + ".") + "*")
+                del manifest["outputs"][job["output"]]
+                _write_json_atomic(os.path.join(out, MANIFEST), manifest)
             if job["frame"] not in failed_frames:  # a frame's error once, not once per tile
                 say(f"frame {job['frame']}: {record['error']}")
             failed_frames.add(job["frame"])
@@ -402,6 +417,20 @@ def _run(client, payload, name, scene_hash, stem, frames, tiles, out, manifest, 
     return {"scene": name, "scene_hash": scene_hash, "out": os.path.abspath(out), "workers": _worker_count(client),
             "tiles": list(tiles) if tiles else None, "frames": frames_out,
             "failed": [r for r in frames_out if r["status"] == "failed"], "skipped": skipped}
+
+
+def _glob_literal(text):
+    import glob
+    return glob.escape(text)
+
+
+def _remove_files(folder, pattern):
+    import glob
+    for path in glob.glob(os.path.join(glob.escape(folder), pattern)):
+        try:
+            os.remove(path)
+        except OSError:
+            pass
 
 
 def _remove_stale_temporaries(out, stem):

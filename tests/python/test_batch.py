@@ -180,6 +180,19 @@ def test_a_broken_frame_fails_clearly_while_the_others_finish(tmp_path):
     assert [f["frame"] for f in report["failed"]] == [3]
     assert sorted(int(n.split(".")[1]) for n in os.listdir(out) if n.endswith(".exr")) == [0, 1, 2, 4, 5]
     assert "5 rendered, 0 skipped, 1 failed" in run.stdout
+    # A frame 3 of an earlier job (here: the scene before the breakage) does not stay beside
+    # the new frames as if it were one of them.
+    good = dict(scene)
+    good["animation"] = json.loads(open(SCENE).read())["animation"]
+    path.write_text(json.dumps(good))
+    subprocess.run([*lancer_batch_cli(), str(path), "--frames", "3", "-o", str(out), "--no-progress",
+                    *sum((["--set", o] for o in SMALL), [])], check=True, capture_output=True)
+    assert (out / "broken.0003.exr").exists()
+    path.write_text(json.dumps(scene))
+    subprocess.run([*lancer_batch_cli(), str(path), "--frames", "3", "-o", str(out), "--no-progress",
+                    *sum((["--set", o] for o in SMALL), [])], capture_output=True)
+    assert not (out / "broken.0003.exr").exists() and not (out / "broken.0003.report.json").exists()
+    assert "broken.0003.exr" not in json.loads((out / "manifest.json").read_text())["outputs"]
 
 
 def test_a_tiled_render_merges_bit_identical(tmp_path):
