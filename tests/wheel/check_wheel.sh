@@ -48,14 +48,16 @@ PY
 # Runtime packages: the package of every library a wheel binary names (NEEDED).
 site=$("$work/venv/bin/python" -c 'import lancer, os; print(os.path.dirname(lancer.__file__))')
 missing=0
+ldcache=$(ldconfig -p)  # read whole: an early exit of a reader would SIGPIPE ldconfig under pipefail
 needed=$(find "$site" -name '*.so' -o -path '*/bin/lancer' | xargs -n1 readelf -d |
   awk '/NEEDED/ {gsub(/[\[\]]/, "", $5); print $5}' | sort -u | grep -v '^liblancer_core' || true)
 for lib in $needed; do
-  file=$(ldconfig -p | awk -v l="$lib" '$1 == l {print $NF; exit}')
+  file=$(awk -v l="$lib" '$1 == l && !found {print $NF; found = 1}' <<< "$ldcache")
   [ -n "$file" ] || { echo "error: $lib is not installed"; missing=1; continue; }
   # dpkg names files by the path it installed, before Debian's merged /usr: try both.
   real=$(readlink -f "$file")
-  package=$({ dpkg -S "$real" || dpkg -S "${real#/usr}" || dpkg -S "$file"; } 2>/dev/null | head -1 | cut -d: -f1)
+  owners=$({ dpkg -S "$real" || dpkg -S "${real#/usr}" || dpkg -S "$file"; } 2>/dev/null || true)
+  package=${owners%%:*}
   case $package in libc6 | libgcc-s1) continue ;; esac
   grep -qx "$package" "$repo/python/wheel-runtime-packages.txt" ||
     { echo "error: $lib comes from $package, missing in python/wheel-runtime-packages.txt"; missing=1; }
