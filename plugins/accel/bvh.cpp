@@ -103,29 +103,54 @@ struct alignas(64) Node {
   uint8_t mask[N];  // OR of the object masks below each child
 };
 
-// Per ray: for each normal, n.o, 1 / n.d, the absolute widening, and which of D1, D2 is
-// met first.
+// Per ray: for each normal n, 1 / n.d, which of D1, D2 is met first, and the ray's n.o
+// moved outward for each of the two, so that t = (D - n.o) / (n.d) is conservative for the
+// triangles the leaves' test can report, not only for the exact triangles.
+//
+// That test (common.h) computes the vertices' sheared coordinates relative to the ray,
+// x = (a_kx - o_kx) - S_x (a_kz - o_kz), in float: with |S_x| <= 1, each is off by at most
+// gamma(2) |X| + gamma(4) |Z| <= 2 gamma(4) M, where M bounds |p - o| (max norm) over the
+// box of the scene's triangles (user geometry has its own tests). The float edge functions U, V, W then move
+// an edge by at most about 2 gamma(2) of the 2D coordinates near the ray (<= 2 M). So it answers for a
+// triangle whose vertices moved by up to delta = 4 gamma(4) M in the kx and ky axes, and it may report a hit
+// just outside the exact triangle, and outside the exact bounding volume of its node: a ray aimed at a vertex
+// where two nodes meet found no triangle in either (a miss seen in Accel.WatertightAtEdgesAndVertices). Every
+// slab plane is therefore moved outward by |n|_1 delta, folded into the origin: n.o is computed in double,
+// moved by that and rounded away from the slab (for a diagonal, this also covers rounding n.o to float), so
+// the node test costs what it did. The relative error of the t themselves is kGrow's.
 template <int K>
 struct RaySlabs {
-  float o[K], inv[K], err[K];
+  float oNear[K], oFar[K], inv[K];
   int nearIdx[K], farIdx[K];
-  explicit RaySlabs(const RayData& r) {
-    for (int k = 0; k < 3; ++k) {
-      o[k] = r.o[k];
-      inv[k] = r.inv[k];
-      err[k] = 0;
-      nearIdx[k] = 2 * k + r.sign[k];
-      farIdx[k] = 2 * k + 1 - r.sign[k];
-    }
-    for (int k = 3; k < K; ++k) {
-      const double* n = kDiagonals[k - 3];
-      double no = n[0] * r.o.x + n[1] * r.o.y + n[2] * r.o.z;
-      double nd = n[0] * r.d.x + n[1] * r.d.y + n[2] * r.d.z;
-      o[k] = float(no);
-      inv[k] = float(1.0 / nd);  // +inf for nd == 0
-      // Rounding n.o to float moves every t of this slab by up to ulp(n.o) / |n.d|.
-      err[k] = roundUp((std::abs(double(o[k])) * kMachineEpsilon * 2) * std::abs(double(inv[k])));
-      bool negative = std::signbit(inv[k]);
+  RaySlabs(const RayData& r, const Box& scene) {
+    double m = 0;
+    if (!scene.empty())
+      for (int a = 0; a < 3; ++a)
+        m = std::max({m, std::abs(double(scene.lo[a]) - r.o[a]), std::abs(double(scene.hi[a]) - r.o[a])});
+    const double delta = 4 * double(gamma(4)) * m;
+    for (int k = 0; k < K; ++k) {
+      double no, norm1;
+      bool negative;
+      if (k < 3) {
+        no = r.o[k];
+        norm1 = 1;
+        inv[k] = r.inv[k];  // +-inf for a zero component
+        negative = r.sign[k];
+      } else {
+        const double* n = kDiagonals[k - 3];
+        no = n[0] * r.o.x + n[1] * r.o.y + n[2] * r.o.z;  // a sum of three floats: ~exact
+        double nd = n[0] * r.d.x + n[1] * r.d.y + n[2] * r.d.z;
+        norm1 = 3;
+        inv[k] = float(1.0 / nd);  // +inf for nd == 0
+        negative = std::signbit(inv[k]);
+      }
+      // The double sum's own rounding (2 ulps of double) joins the shift.
+      const double shift = norm1 * delta + std::abs(no) * 0x1p-51;
+      // inv > 0: the entry (D1 - o) inv is smaller, the exit (D2 - o) inv larger, for a
+      // larger origin at D1 and a smaller one at D2; inv < 0 the other way round.
+      const float up = roundUp(no + shift), down = roundDown(no - shift);
+      oNear[k] = negative ? down : up;
+      oFar[k] = negative ? up : down;
       nearIdx[k] = 2 * k + (negative ? 1 : 0);
       farIdx[k] = 2 * k + (negative ? 0 : 1);
     }
@@ -139,14 +164,9 @@ inline int testNode(const Node<N, K>& n, const RaySlabs<K>& rs, float tMin, floa
   if constexpr (N == 4) {
     __m128 a = _mm_set1_ps(tMin), b = _mm_set1_ps(tMax);
     for (int k = 0; k < K; ++k) {
-      __m128 o = _mm_set1_ps(rs.o[k]), inv = _mm_set1_ps(rs.inv[k]);
-      __m128 t0 = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.slab[rs.nearIdx[k]]), o), inv);
-      __m128 t1 = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.slab[rs.farIdx[k]]), o), inv);
-      if (k >= 3) {
-        __m128 e = _mm_set1_ps(rs.err[k]);
-        t0 = _mm_sub_ps(t0, e);
-        t1 = _mm_add_ps(t1, e);
-      }
+      __m128 inv = _mm_set1_ps(rs.inv[k]);
+      __m128 t0 = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.slab[rs.nearIdx[k]]), _mm_set1_ps(rs.oNear[k])), inv);
+      __m128 t1 = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.slab[rs.farIdx[k]]), _mm_set1_ps(rs.oFar[k])), inv);
       a = _mm_max_ps(t0, a);  // a NaN slab (ray in its plane) leaves a unchanged
       b = _mm_min_ps(t1, b);
     }
@@ -158,9 +178,8 @@ inline int testNode(const Node<N, K>& n, const RaySlabs<K>& rs, float tMin, floa
     for (int i = 0; i < N; ++i) {
       float a = tMin, b = tMax;
       for (int k = 0; k < K; ++k) {
-        float t0 = (n.slab[rs.nearIdx[k]][i] - rs.o[k]) * rs.inv[k];
-        float t1 = (n.slab[rs.farIdx[k]][i] - rs.o[k]) * rs.inv[k];
-        if (k >= 3) t0 -= rs.err[k], t1 += rs.err[k];
+        float t0 = (n.slab[rs.nearIdx[k]][i] - rs.oNear[k]) * rs.inv[k];
+        float t1 = (n.slab[rs.farIdx[k]][i] - rs.oFar[k]) * rs.inv[k];
         a = maxKeep(a, t0);
         b = minKeep(b, t1);
       }
@@ -452,6 +471,9 @@ class Bvh final : public Accelerator {
     std::vector<Ref> refs(n);
     for (size_t i = 0; i < n; ++i)
       refs[i] = {geometry_.bounds[i].lo, uint32_t(i), geometry_.bounds[i].hi, geometry_.prims[i].user};
+    sceneBox_ = Box();
+    for (size_t i = 0; i < n; ++i)
+      if (!geometry_.prims[i].user) sceneBox_.extend(geometry_.bounds[i]);
     if constexpr (K == 7) {
       primSlabs_.resize(n);
       for (size_t i = 0; i < n; ++i) primSlabs_[i] = primitiveVolume(uint32_t(i));
@@ -537,7 +559,7 @@ class Bvh final : public Accelerator {
   bool intersect(const Ray& ray, RayHit& hit) const override {
     if (root_ == ~0u) return false;
     RayData r(ray);
-    RaySlabs<K> rs(r);
+    RaySlabs<K> rs(r, sceneBox_);
     RayTri4 r4(r);
     HitRecord best;
     best.t = ray.tMax;
@@ -614,7 +636,7 @@ class Bvh final : public Accelerator {
   bool occluded(const Ray& ray) const override {
     if (root_ == ~0u) return false;
     RayData r(ray);
-    RaySlabs<K> rs(r);
+    RaySlabs<K> rs(r, sceneBox_);
     RayTri4 r4(r);
     uint32_t stack[kStack];
     int sp = 0;
@@ -881,6 +903,7 @@ class Bvh final : public Accelerator {
   BuildSettings s_;
   SceneGeometry geometry_;  // during the build only
   std::vector<Volume<K>> primSlabs_;
+  Box sceneBox_;  // of the triangles: bounds the distances in the leaves' test (RaySlabs)
   std::unique_ptr<NodeT[]> nodes_;
   std::vector<Tri4> packs_;
   std::vector<uint64_t> keys_;  // per lane of each pack: (geomId << 32) | primId

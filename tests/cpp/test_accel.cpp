@@ -161,9 +161,10 @@ std::vector<TestScene> testScenes() {
   {
     Json objs = Json::array();
     objs.push_back(meshObject(soup(rng, 400, {-1.9f, -1.9f, -1.9f}, {1.9f, 1.9f, 1.9f})));
-    for (int k = 0; k < 30; ++k)
-      objs.push_back(
-          sphereObject(uniformIn(rng, {-1.7f, -1.7f, -1.7f}, {1.7f, 1.7f, 1.7f}), uniform(rng, 0.01f, 0.2f)));
+    for (int k = 0; k < 30; ++k) {
+      Vec3f centre = uniformIn(rng, {-1.7f, -1.7f, -1.7f}, {1.7f, 1.7f, 1.7f});  // in order, not as arguments
+      objs.push_back(sphereObject(centre, uniform(rng, 0.01f, 0.2f)));
+    }
     out.push_back({"soup", sceneWith(objs)});
   }
   {
@@ -211,8 +212,10 @@ std::vector<TestScene> testScenes() {
     Json objs = Json::array();
     objs.push_back(meshObject(offset(bumpySphere({0, 0, 0}, 0.7f, 12, 0.08f), o)));
     objs.push_back(meshObject(offset(soup(rng, 100, {-1, -1, -1}, {1, 1, 1}), o)));
-    for (int k = 0; k < 8; ++k)
-      objs.push_back(sphereObject(o + uniformIn(rng, {-1, -1, -1}, {1, 1, 1}), uniform(rng, 0.05f, 0.3f)));
+    for (int k = 0; k < 8; ++k) {
+      Vec3f centre = o + uniformIn(rng, {-1, -1, -1}, {1, 1, 1});
+      objs.push_back(sphereObject(centre, uniform(rng, 0.05f, 0.3f)));
+    }
     out.push_back({"far from the origin", sceneWith(objs), false});
   }
   return out;
@@ -435,7 +438,8 @@ std::vector<Ray> makeRays(const Scene& scene, Rng& rng, int perKind) {
     Vec3f o = c + unitVector(rng) * (1.5f * b.diag);
     add(o, uniformIn(rng, b.lo - pad, b.hi + pad) - o);
     // From inside, in any direction and at any scale.
-    add(uniformIn(rng, b.lo, b.hi), unitVector(rng) * std::exp(uniform(rng, -3, 3)));
+    Vec3f inside = uniformIn(rng, b.lo, b.hi), direction = unitVector(rng);
+    add(inside, direction * std::exp(uniform(rng, -3, 3)));
     // Parallel to an axis (zero components), from inside and from outside.
     int axis = int(rng() % 3);
     Vec3f d(0.f);
@@ -455,10 +459,10 @@ std::vector<Ray> makeRays(const Scene& scene, Rng& rng, int perKind) {
         ld = Vec3f(0.f), ld[int(rng() % 3)] = rng() % 2 ? 1.f : -1.f;
         break;
       case 1:
-        ld = Vec3f(rng() % 2 ? 1.f : -1.f, rng() % 2 ? 1.f : -1.f, rng() % 2 ? 1.f : -1.f);
+        ld = Vec3f{rng() % 2 ? 1.f : -1.f, rng() % 2 ? 1.f : -1.f, rng() % 2 ? 1.f : -1.f};
         break;
       case 2:
-        ld = Vec3f(rng() % 2 ? 1.f : -1.f, rng() % 2 ? 1.f : -1.f, 0.f);
+        ld = Vec3f{rng() % 2 ? 1.f : -1.f, rng() % 2 ? 1.f : -1.f, 0.f};
         break;
       default:
         ld = unitVector(rng);
@@ -476,8 +480,8 @@ std::vector<Ray> makeRays(const Scene& scene, Rng& rng, int perKind) {
         Vec3f inPlane = unitVector(rng);
         inPlane = inPlane - n * dot(inPlane, n);
         if (length(inPlane) > 0.1f) {
-          Vec3f d = normalize(inPlane) +
-                    n * (std::exp(uniform(rng, std::log(1e-3f), std::log(1e-2f))) * (rng() % 2 ? 1.f : -1.f));
+          float tilt = std::exp(uniform(rng, std::log(1e-3f), std::log(1e-2f)));
+          Vec3f d = normalize(inPlane) + n * (tilt * (rng() % 2 ? 1.f : -1.f));
           add(target - d * (uniform(rng, 0.1f, 2.0f) * b.diag), d);
         }
       }
@@ -606,8 +610,10 @@ TEST_CASE("Accel.WatertightAtEdgesAndVertices") {
     auto robust = loadSceneJson(robustJson, "closed mesh, robust", LANCER_SOURCE_DIR);
     Rng rng(99);
     std::vector<Vec3f> origins{cs.center};
-    while (origins.size() < 8)
-      origins.push_back(cs.center + unitVector(rng) * (cs.radius * uniform(rng, 0, 0.6f)));
+    while (origins.size() < 8) {
+      Vec3f direction = unitVector(rng);  // the draws in sequence: not one expression's operands
+      origins.push_back(cs.center + direction * (cs.radius * uniform(rng, 0, 0.6f)));
+    }
     std::vector<Vec3f> targets(m.p);
     for (size_t t = 0; t < m.idx.size(); t += 3)
       for (int e = 0; e < 3; ++e) {

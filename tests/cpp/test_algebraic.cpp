@@ -38,7 +38,8 @@ std::string translated(const std::string& type, Vec3d c, const std::string& extr
 using test::Hit;
 
 Hit trace(const Built& b, Vec3f o, Vec3f d, float tMin = 0) {
-  return test::trace(*b.embree, [&](uint32_t) -> const Shape& { return *b.shape; }, o, d, tMin, kCameraRayMask);
+  return test::trace(
+      *b.embree, [&](uint32_t) -> const Shape& { return *b.shape; }, o, d, tMin, kCameraRayMask);
 }
 
 bool finite(const Hit& h) {
@@ -53,7 +54,9 @@ std::vector<Crossing> crossingsOf(const Built& b, Vec3d o, Vec3d d, double tMin 
 }
 
 // Exact distance from the torus (R, r about z, centred at the origin) and its normal.
-double torusDistance(Vec3d p) { return std::hypot(std::hypot(p.x, p.y) - kR, p.z) - kr; }
+double torusDistance(Vec3d p) {
+  return std::hypot(std::hypot(p.x, p.y) - kR, p.z) - kr;
+}
 Vec3d torusNormal(Vec3d p) {
   double rho = std::hypot(p.x, p.y);
   Vec3d q(p.x * kR / rho, p.y * kR / rho, 0);
@@ -66,9 +69,13 @@ Vec3d torusPoint(double u, double v) {
 // Rounds to float out of line. GCC 12.2 at -O2/-O3 (its SLP vectorizer) was seen to drop
 // the rounding of a double -> float -> double round trip of an (x, y) pair inside one
 // function, so "the same float ray" taken back to double was not the same ray.
-[[gnu::noinline]] Vec3f toFloat(const Vec3d& v) { return Vec3f(v); }
+[[gnu::noinline]] Vec3f toFloat(const Vec3d& v) {
+  return Vec3f(v);
+}
 
-double angleBetween(Vec3d a, Vec3d b) { return std::atan2(length(cross(a, b)), dot(a, b)); }
+double angleBetween(Vec3d a, Vec3d b) {
+  return std::atan2(length(cross(a, b)), dot(a, b));
+}
 bool closeT(float t, double expected) {
   return std::abs(double(t) - expected) <= 4 * 6e-8 * std::abs(expected);
 }
@@ -294,8 +301,9 @@ TEST_CASE("Torus.FarFromTheOrigin", "[algebraic]") {
   std::uniform_real_distribution<double> uni(0, 1);
   double worstSolid = 0, worstFloat = 0;
   for (int i = 0; i < 1000; ++i) {
-    Vec3d target = C + torusPoint(2 * M_PI * uni(rng), 2 * M_PI * uni(rng));
-    Vec3d from = i % 2 ? C + Vec3d(uni(rng) - 0.5, uni(rng) - 0.5, 3) : Vec3d(0, 0, 0);
+    double u = 2 * M_PI * uni(rng), v = 2 * M_PI * uni(rng);  // drawn in order: not as arguments
+    Vec3d target = C + torusPoint(u, v);
+    Vec3d from = i % 2 ? C + Vec3d{uni(rng) - 0.5, uni(rng) - 0.5, 3} : Vec3d(0, 0, 0);
     Vec3f of = toFloat(from), df = toFloat(normalize(target - from));
     std::vector<Crossing> cs = crossingsOf(b, Vec3d(of), Vec3d(df));
     if (cs.empty()) continue;  // the rounded ray may pass just beside a silhouette
@@ -328,8 +336,9 @@ SpawnStats spawnFrom(const Built& b, Vec3d centre, bool offset) {
   std::uniform_real_distribution<double> uni(0, 1);
   SpawnStats st;
   for (int i = 0; i < 1500; ++i) {
-    Vec3d p = torusPoint(2 * M_PI * uni(rng), 2 * M_PI * uni(rng));
-    Vec3d from = centre + p + torusNormal(p) * 0.1 + Vec3d(uni(rng), uni(rng), uni(rng)) * 0.02;
+    double u = 2 * M_PI * uni(rng), v = 2 * M_PI * uni(rng);
+    Vec3d p = torusPoint(u, v);
+    Vec3d from = centre + p + torusNormal(p) * 0.1 + Vec3d{uni(rng), uni(rng), uni(rng)} * 0.02;
     Vec3f d(normalize(centre + p - from));
     Hit h = trace(b, Vec3f(from), d);
     if (!h.hit) continue;
@@ -402,7 +411,11 @@ std::vector<Term> concentricSpheres(int m) {
     c = next;
   }
   std::vector<Term> terms;
-  auto fact = [](int n) { double f = 1; for (int i = 2; i <= n; ++i) f *= i; return f; };
+  auto fact = [](int n) {
+    double f = 1;
+    for (int i = 2; i <= n; ++i) f *= i;
+    return f;
+  };
   for (int e = 0; e < int(c.size()); ++e)  // s^e = sum e! / (a! b! g!) x^2a y^2b z^2g
     for (int a = 0; a <= e; ++a)
       for (int bb = 0; a + bb <= e; ++bb) {
@@ -425,8 +438,8 @@ TEST_CASE("Algebraic.SphereAsTermsAgreesWithTheSphere", "[algebraic]") {
   std::uniform_real_distribution<double> uni(-1, 1);
   int both = 0;
   for (int i = 0; i < 2000; ++i) {
-    Vec3d o = c + Vec3d(uni(rng), uni(rng), uni(rng)) * 3.0;
-    Vec3d d = normalize(c + Vec3d(uni(rng), uni(rng), uni(rng)) * 1.1 - o);
+    Vec3d o = c + Vec3d{uni(rng), uni(rng), uni(rng)} * 3.0;
+    Vec3d d = normalize(c + Vec3d{uni(rng), uni(rng), uni(rng)} * 1.1 - o);
     Hit ha = trace(a, Vec3f(o), Vec3f(d)), hs = trace(s, Vec3f(o), Vec3f(d));
     REQUIRE(ha.hit == hs.hit);
     if (!ha.hit) continue;
@@ -453,7 +466,7 @@ TEST_CASE("Algebraic.TorusAsTermsAgreesWithTheTorus", "[algebraic]") {
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> uni(-1, 1);
   for (int i = 0; i < 200; ++i) {
-    Vec3d o = Vec3d(uni(rng), uni(rng), uni(rng)) * 2.0, d = normalize(Vec3d(uni(rng), uni(rng), uni(rng)));
+    Vec3d o = Vec3d{uni(rng), uni(rng), uni(rng)} * 2.0, d = normalize(Vec3d{uni(rng), uni(rng), uni(rng)});
     double c1[5], m1[5], c2[5], m2[5];
     torusQuartic(kR, kr, o, d, c1, m1);
     expandTerms(terms, 4, o, d, c2, m2);
@@ -465,8 +478,8 @@ TEST_CASE("Algebraic.TorusAsTermsAgreesWithTheTorus", "[algebraic]") {
   Built a = attach(algebraic(terms, 1.3, ",\"closed\":true" + place));
   int hits = 0;
   for (int i = 0; i < 2000; ++i) {
-    Vec3d o = Vec3d(0.5, 0, -1) + Vec3d(uni(rng), uni(rng), uni(rng)) * 3.0;
-    Vec3d d = normalize(Vec3d(0.5, 0, -1) + Vec3d(uni(rng), uni(rng), uni(rng)) - o);
+    Vec3d o = Vec3d(0.5, 0, -1) + Vec3d{uni(rng), uni(rng), uni(rng)} * 3.0;
+    Vec3d d = normalize(Vec3d(0.5, 0, -1) + Vec3d{uni(rng), uni(rng), uni(rng)} - o);
     std::vector<Crossing> ct = crossingsOf(t, o, d), ca = crossingsOf(a, o, d);
     REQUIRE(ct.size() == ca.size());
     for (size_t k = 0; k < ct.size(); ++k) {
@@ -530,7 +543,7 @@ TEST_CASE("Algebraic.DegreeEightConcentricSpheres", "[algebraic]") {
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> uni(-1, 1);
   for (int i = 0; i < 200; ++i) {
-    Vec3d d = normalize(Vec3d(uni(rng), uni(rng), uni(rng)));
+    Vec3d d = normalize(Vec3d{uni(rng), uni(rng), uni(rng)});
     std::vector<Crossing> c = crossingsOf(b, -d * 6.0, d);
     REQUIRE(c.size() == 8);
     const double radius[8] = {4, 3, 2, 1, -1, -2, -3, -4};
@@ -585,17 +598,21 @@ TEST_CASE("Algebraic.BadInput", "[algebraic]") {
                       "test: x.terms[1]: expected [a, i, j, k], got [1,0,2]");
   REQUIRE_THROWS_WITH(build("{\"type\":\"algebraic\",\"terms\":[[1,2,0,-1]]" + box + "}"),
                       "test: x.terms[0]: expected exponents i, j, k as integers from 0 to 8, got [1,2,0,-1]");
-  REQUIRE_THROWS_WITH(build("{\"type\":\"algebraic\",\"terms\":[[1,1.5,0,0]]" + box + "}"),
-                      "test: x.terms[0]: expected exponents i, j, k as integers from 0 to 8, got [1,1.5,0,0]");
+  REQUIRE_THROWS_WITH(
+      build("{\"type\":\"algebraic\",\"terms\":[[1,1.5,0,0]]" + box + "}"),
+      "test: x.terms[0]: expected exponents i, j, k as integers from 0 to 8, got [1,1.5,0,0]");
   REQUIRE_THROWS_WITH(build("{\"type\":\"algebraic\",\"terms\":[[1,4,4,1]]" + box + "}"),
                       "test: x.terms[0]: degree 9 exceeds the maximum 8, got [1,4,4,1]");
   REQUIRE_THROWS_WITH(build("{\"type\":\"algebraic\",\"terms\":[[1,1,0,0],[-1,1,0,0],[2,0,0,0]]" + box + "}"),
                       "test: x.terms: the polynomial is constant: no surface");
-  REQUIRE_THROWS_WITH(build("{\"type\":\"algebraic\",\"terms\":[[1,1,0,0]]}"), "test: x.bounds: missing required key");
-  REQUIRE_THROWS_WITH(build("{\"type\":\"algebraic\",\"terms\":[[1,1,0,0]],\"bounds\":{\"min\":[0,0,0],\"max\":[1,0,1]}}"),
-                      "test: x.bounds: expected max > min on every axis");
-  REQUIRE_THROWS_WITH(build("{\"type\":\"torus\",\"major_radius\":1,\"minor_radius\":1.5}"),
-                      "test: x.minor_radius: expected minor_radius < major_radius (a ring torus), got 1.5 >= 1");
+  REQUIRE_THROWS_WITH(build("{\"type\":\"algebraic\",\"terms\":[[1,1,0,0]]}"),
+                      "test: x.bounds: missing required key");
+  REQUIRE_THROWS_WITH(
+      build("{\"type\":\"algebraic\",\"terms\":[[1,1,0,0]],\"bounds\":{\"min\":[0,0,0],\"max\":[1,0,1]}}"),
+      "test: x.bounds: expected max > min on every axis");
+  REQUIRE_THROWS_WITH(
+      build("{\"type\":\"torus\",\"major_radius\":1,\"minor_radius\":1.5}"),
+      "test: x.minor_radius: expected minor_radius < major_radius (a ring torus), got 1.5 >= 1");
   REQUIRE_THROWS_WITH(build("{\"type\":\"torus\",\"radius\":1}"), "test: x.radius: unknown key");
   // Not declared closed: no Solid view.
   REQUIRE(build("{\"type\":\"algebraic\",\"terms\":[[1,1,0,0]]" + box + "}")->solid() == nullptr);

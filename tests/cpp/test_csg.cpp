@@ -26,7 +26,8 @@ std::unique_ptr<Shape> shape(const std::string& object) {
 }
 
 std::string csg(const char* op, const std::string& l, const std::string& r, const std::string& extra = "") {
-  return std::string("{\"type\":\"csg\",\"op\":\"") + op + "\",\"left\":" + l + ",\"right\":" + r + extra + "}";
+  return std::string("{\"type\":\"csg\",\"op\":\"") + op + "\",\"left\":" + l + ",\"right\":" + r + extra +
+         "}";
 }
 
 std::string sphere(Vec3d c, double r) {
@@ -39,8 +40,8 @@ std::string sphere(Vec3d c, double r) {
 std::string box(Vec3d lo, Vec3d hi, const std::string& extra = "") {
   std::ostringstream s;
   s.precision(17);
-  s << "{\"type\":\"box\",\"min\":[" << lo.x << "," << lo.y << "," << lo.z << "],\"max\":[" << hi.x << "," << hi.y
-    << "," << hi.z << "]" << extra << "}";
+  s << "{\"type\":\"box\",\"min\":[" << lo.x << "," << lo.y << "," << lo.z << "],\"max\":[" << hi.x << ","
+    << hi.y << "," << hi.z << "]" << extra << "}";
   return s.str();
 }
 
@@ -50,8 +51,10 @@ std::string cubeMesh(Vec3d lo, Vec3d hi, const std::string& extra = "") {
   s.precision(17);
   s << "{\"type\":\"mesh\",\"vertices\":[";
   for (int i = 0; i < 8; ++i)
-    s << (i ? "," : "") << (i & 1 ? hi.x : lo.x) << "," << (i & 2 ? hi.y : lo.y) << "," << (i & 4 ? hi.z : lo.z);
-  s << "],\"indices\":[0,4,6,0,6,2,1,3,7,1,7,5,0,1,5,0,5,4,2,6,7,2,7,3,0,2,3,0,3,1,4,5,7,4,7,6]" << extra << "}";
+    s << (i ? "," : "") << (i & 1 ? hi.x : lo.x) << "," << (i & 2 ? hi.y : lo.y) << ","
+      << (i & 4 ? hi.z : lo.z);
+  s << "],\"indices\":[0,4,6,0,6,2,1,3,7,1,7,5,0,1,5,0,5,4,2,6,7,2,7,3,0,2,3,0,3,1,4,5,7,4,7,6]" << extra
+    << "}";
   return s.str();
 }
 
@@ -63,8 +66,8 @@ Hit trace(const Scene& scene, Vec3f o, Vec3f d, float tMin = 0) {
 }
 
 bool finite(const Hit& h) {
-  return std::isfinite(h.t) && isFinite(h.s.p) && isFinite(h.s.pError) && isFinite(h.s.ng) && isFinite(h.s.ns) &&
-         std::abs(length(h.s.ng) - 1) < 1e-5f;
+  return std::isfinite(h.t) && isFinite(h.s.p) && isFinite(h.s.pError) && isFinite(h.s.ng) &&
+         isFinite(h.s.ns) && std::abs(length(h.s.ng) - 1) < 1e-5f;
 }
 
 std::vector<Crossing> crossingsOf(const Shape& s, Vec3d o, Vec3d d, double tMin = 0) {
@@ -75,10 +78,14 @@ std::vector<Crossing> crossingsOf(const Shape& s, Vec3d o, Vec3d d, double tMin 
 }
 
 // atan2 keeps small angles exact where acos of a rounded dot product would not.
-double angleBetween(Vec3d a, Vec3d b) { return std::atan2(length(cross(a, b)), dot(a, b)); }
+double angleBetween(Vec3d a, Vec3d b) {
+  return std::atan2(length(cross(a, b)), dot(a, b));
+}
 
 // A float-t check: |t - expected| within 4 float ulps of t.
-bool closeT(float t, double expected) { return std::abs(double(t) - expected) <= 4 * 6e-8 * std::abs(expected); }
+bool closeT(float t, double expected) {
+  return std::abs(double(t) - expected) <= 4 * 6e-8 * std::abs(expected);
+}
 
 const std::string kA = sphere({-0.5, 0, 0}, 1), kB = sphere({0.5, 0, 0}, 1);
 
@@ -153,14 +160,18 @@ const std::string kThreeLevels = csg("union", kDrilled, sphere({3, 0, 0}, 0.5));
 
 TEST_CASE("Csg.NestedThreeLevels", "[csg]") {
   auto scene = one(kThreeLevels);
-  struct Case { Vec3f o, d; double t; Vec3d n; };
+  struct Case {
+    Vec3f o, d;
+    double t;
+    Vec3d n;
+  };
   double ys = std::sqrt(1.69 - 0.81 - 0.36);
   Case cases[] = {
-      {{0.5f, 5, 0}, {0, -1, 0}, 4, {0, 1, 0}},                 // the box's top face
-      {{0.9f, 5, 0.6f}, {0, -1, 0}, 5 - ys, {0.9, ys, 0.6}},    // the rounding sphere
-      {{0.5f, 0, 5}, {0, 0, -1}, 4, {0, 0, 1}},                 // the box's front face
-      {{5, 0, 0}, {-1, 0, 0}, 1.5, {1, 0, 0}},                  // the far sphere
-      {{0, 0, 0}, {0, 0, 1}, 0.3, {0, 0, -1}},                  // from inside the drill: its wall
+      {{0.5f, 5, 0}, {0, -1, 0}, 4, {0, 1, 0}},               // the box's top face
+      {{0.9f, 5, 0.6f}, {0, -1, 0}, 5 - ys, {0.9, ys, 0.6}},  // the rounding sphere
+      {{0.5f, 0, 5}, {0, 0, -1}, 4, {0, 0, 1}},               // the box's front face
+      {{5, 0, 0}, {-1, 0, 0}, 1.5, {1, 0, 0}},                // the far sphere
+      {{0, 0, 0}, {0, 0, 1}, 0.3, {0, 0, -1}},                // from inside the drill: its wall
   };
   for (const Case& c : cases) {
     Hit h = trace(*scene, c.o, c.d);
@@ -197,8 +208,8 @@ std::vector<std::pair<Vec3f, Vec3f>> probeRays(int n, uint32_t seed) {
   std::uniform_real_distribution<double> u(-1.5, 1.5);
   std::vector<std::pair<Vec3f, Vec3f>> rays;
   for (int i = 0; i < n; ++i) {
-    Vec3d from = normalize(Vec3d(g(rng), g(rng), g(rng))) * 6.0;
-    Vec3d to(u(rng), u(rng), u(rng));
+    Vec3d from = normalize(Vec3d{g(rng), g(rng), g(rng)}) * 6.0;
+    Vec3d to{u(rng), u(rng), u(rng)};
     rays.push_back({Vec3f(from), Vec3f(normalize(to - from))});
   }
   for (float a : {-1.f, 1.f})
@@ -217,7 +228,9 @@ TEST_CASE("Csg.CoincidentFacesAEqualsMinusAIsEmpty", "[csg]") {
   const std::string rotated = box({-1, -1, -1}, {1, 1, 1}, ",\"transform\":[{\"rotate\":[1,2,3,37]}]");
   const std::string s = sphere({0.1, -0.2, 0.3}, 1.2);
   std::pair<std::string, std::string> cases[] = {
-      {cube, cube}, {rotated, rotated}, {s, s},
+      {cube, cube},
+      {rotated, rotated},
+      {s, s},
       {cube, cubeMesh({-1, -1, -1}, {1, 1, 1})},  // the same cube from two different shapes
       {cubeMesh({-1, -1, -1}, {1, 1, 1}), cube}};
   auto rays = probeRays(4000, 7);
@@ -254,7 +267,10 @@ TEST_CASE("Csg.AUnionAEqualsA", "[csg]") {
         }
         Hit y = trace(*scene, o, d);
         hits += y.hit;
-        if (y.hit != !ca.empty()) { ++mismatches; continue; }
+        if (y.hit != !ca.empty()) {
+          ++mismatches;
+          continue;
+        }
         if (!y.hit) continue;
         REQUIRE(finite(y));
         if (y.t != float(ca[0].t) || angleBetween(Vec3d(y.s.ng), ca[0].normal) > 1e-6) ++mismatches;
@@ -300,21 +316,30 @@ namespace {
 
 // From random camera hits, a reflected and a refracted ray (ior 1.5) leave the surface,
 // offset by pError. Neither may hit the surface it leaves (t below 1e-4 of the object's
-// size); a refracted ray is inside a closed solid and must find its way out.
-struct SpawnStats { int hits = 0, selfHits = 0, trapped = 0, nonFinite = 0; float maxOffset = 0; };
+// size, with a normal within 2.6 degrees of the one left); a refracted ray is inside a
+// closed solid and must find its way out. A hit that close on another leaf's surface is
+// geometry, not a self-hit: 1.6e-5 from the rim of a difference, a refracted ray crosses
+// the subtracted sphere 2.1e-5 on (found when the test's draws were put in order).
+struct SpawnStats {
+  int hits = 0, selfHits = 0, trapped = 0, nonFinite = 0;
+  float maxOffset = 0;
+};
 
 SpawnStats spawnFrom(const Scene& scene, Vec3d centre, double size, uint32_t seed, bool offset = true) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0, 1);
   SpawnStats st;
   for (int i = 0; i < 3000; ++i) {
-    Vec3d from = centre + normalize(Vec3d(g(rng), g(rng), g(rng))) * (4 * size);
-    Vec3d to = centre + Vec3d(g(rng), g(rng), g(rng)) * (0.4 * size);
+    Vec3d from = centre + normalize(Vec3d{g(rng), g(rng), g(rng)}) * (4 * size);
+    Vec3d to = centre + Vec3d{g(rng), g(rng), g(rng)} * (0.4 * size);
     Vec3f d(normalize(to - from));
     Hit h = trace(scene, Vec3f(from), d);
     if (!h.hit) continue;
     ++st.hits;
-    if (!finite(h)) { ++st.nonFinite; continue; }
+    if (!finite(h)) {
+      ++st.nonFinite;
+      continue;
+    }
     Vec3f n = h.s.ng;
     float c = -dot(d, n);
     Vec3f reflected = normalize(d + n * (2 * c));
@@ -326,7 +351,7 @@ SpawnStats spawnFrom(const Scene& scene, Vec3d centre, double size, uint32_t see
       st.maxOffset = std::max(st.maxOffset, length(o - h.s.p));
       Hit again = trace(scene, o, w);
       if (again.hit && !finite(again)) ++st.nonFinite;
-      if (again.hit && again.t < 1e-4 * size) ++st.selfHits;
+      if (again.hit && again.t < 1e-4 * size && dot(again.s.ng, n) > 0.999f) ++st.selfHits;
       if (side == 1 && !again.hit) ++st.trapped;
     }
   }
@@ -336,8 +361,8 @@ SpawnStats spawnFrom(const Scene& scene, Vec3d centre, double size, uint32_t see
 std::string translated(const std::string& object, Vec3d t) {
   std::ostringstream s;
   s.precision(17);
-  s << object.substr(0, object.size() - 1) << ",\"transform\":[{\"translate\":[" << t.x << "," << t.y << "," << t.z
-    << "]}]}";
+  s << object.substr(0, object.size() - 1) << ",\"transform\":[{\"translate\":[" << t.x << "," << t.y << ","
+    << t.z << "]}]}";
   return s.str();
 }
 
@@ -453,10 +478,15 @@ TEST_CASE("Csg.TreeTransformAndQuadricLeaf", "[csg]") {
   auto drilled = one(csg("difference", box({-1, -1, -1}, {1, 1, 1}),
                          R"({"type":"quadric","kind":"cylinder","a":0.4,"b":0.4,"capped":true,
                              "bounds":{"min":[-0.4,-0.4,-2],"max":[0.4,0.4,2]}})"));
-  struct Case { Vec3f o, d; double t; Vec3d n; };
-  Case cases[] = {{{0, 0, 0}, {1, 0, 0}, double(0.4f), {-1, 0, 0}},        // from the hole's axis: its wall
-                  {{0.7f, 0, 0}, {-1, 0, 0}, 0.7f - double(0.4f), {-1, 0, 0}},  // from the metal into the hole
-                  {{0.7f, 0.1f, 5}, {0, 0, -1}, 4, {0, 0, 1}}};             // the front face
+  struct Case {
+    Vec3f o, d;
+    double t;
+    Vec3d n;
+  };
+  Case cases[] = {
+      {{0, 0, 0}, {1, 0, 0}, double(0.4f), {-1, 0, 0}},             // from the hole's axis: its wall
+      {{0.7f, 0, 0}, {-1, 0, 0}, 0.7f - double(0.4f), {-1, 0, 0}},  // from the metal into the hole
+      {{0.7f, 0.1f, 5}, {0, 0, -1}, 4, {0, 0, 1}}};                 // the front face
   for (const Case& c : cases) {
     Hit x = trace(*drilled, c.o, c.d);
     REQUIRE(x.hit);
@@ -468,14 +498,18 @@ TEST_CASE("Csg.TreeTransformAndQuadricLeaf", "[csg]") {
 }
 
 TEST_CASE("Csg.BadInput", "[csg]") {
-  REQUIRE_THROWS_WITH(one(csg("xor", kA, kB)),
-                      "test: objects[0].op: expected one of 'union', 'intersection', 'difference', got 'xor'");
-  REQUIRE_THROWS_WITH(one(csg("union", kA, R"({"type":"quad","corner":[0,0,0],"edge_u":[1,0,0],"edge_v":[0,1,0]})")),
-                      Catch::StartsWith("test: objects[0].right: 'quad' (quad) is not a closed solid"));
   REQUIRE_THROWS_WITH(
-      one(csg("union", csg("difference", R"({"type":"mesh","vertices":[0,0,0,1,0,0,0,1,0],"indices":[0,1,2]})", kB),
+      one(csg("xor", kA, kB)),
+      "test: objects[0].op: expected one of 'union', 'intersection', 'difference', got 'xor'");
+  REQUIRE_THROWS_WITH(
+      one(csg("union", kA, R"({"type":"quad","corner":[0,0,0],"edge_u":[1,0,0],"edge_v":[0,1,0]})")),
+      Catch::StartsWith("test: objects[0].right: 'quad' (quad) is not a closed solid"));
+  REQUIRE_THROWS_WITH(
+      one(csg("union",
+              csg("difference", R"({"type":"mesh","vertices":[0,0,0,1,0,0,0,1,0],"indices":[0,1,2]})", kB),
               kA)),
-      Catch::StartsWith("test: objects[0].left.left: 'mesh' (inline mesh (1 triangles)) is not a closed solid"));
+      Catch::StartsWith(
+          "test: objects[0].left.left: 'mesh' (inline mesh (1 triangles)) is not a closed solid"));
   REQUIRE_THROWS_WITH(one(csg("union", kA, R"({"type":"sphere","radius":1,"material":"m"})")),
                       "test: objects[0].right.material: unknown key");
   REQUIRE_THROWS_WITH(one(R"({"type":"csg","op":"union","left":{"type":"sphere"}})"),

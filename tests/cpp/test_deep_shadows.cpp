@@ -176,7 +176,7 @@ TEST_CASE("DeepShadows.MatchesTracedShadowsThroughSheets") {
     int controlDiffers = 0;
     for (float y : {0.0f, 0.5f, 1.25f, 1.75f, 2.5f}) {
       for (int k = 0; k < 20; ++k) {
-        Vec3f p(u(rng), y, u(rng));
+        Vec3f p{u(rng), y, u(rng)};
         Vec3f ng(0, 1, 0), pError(1e-6f);
         LightSample ls = sampleLight(scene, p);
         RayCounters counters;
@@ -259,7 +259,7 @@ TEST_CASE("DeepShadows.MatchesTracedShadowsThroughStrands") {
     // Half on the floor (a surface facing up), half in the cloud (no surface: ng = 0),
     // never inside a strand.
     bool floor = k % 2 == 0;
-    Vec3f p(u(rng), floor ? 0.0f : 1.2f + 0.6f * u(rng), u(rng));
+    Vec3f p{u(rng), floor ? 0.0f : 1.2f + 0.6f * u(rng), u(rng)};
     if (insideStrand(p)) continue;
     Vec3f ng = floor ? Vec3f(0, 1, 0) : Vec3f(0.f), pError = floor ? Vec3f(1e-6f) : Vec3f(0.f);
     RayCounters counters;
@@ -353,7 +353,7 @@ TEST_CASE("DeepShadows.IncludeVolumes") {
   int controlFails = 0, checked = 0;
   for (float y : {0.0f, 0.5f, 1.3f, 1.7f}) {
     for (int k = 0; k < 20; ++k) {
-      Vec3f p(u(rng), y, u(rng));
+      Vec3f p{u(rng), y, u(rng)};
       Vec3f toLight = light - p;
       float inSlab = (std::min(2.0f, light.y) - std::max(1.0f, p.y)) * length(toLight) / toLight.y;
       Vec3f ng = y == 0 ? Vec3f(0, 1, 0) : Vec3f(0.f), pError = y == 0 ? Vec3f(1e-6f) : Vec3f(0.f);
@@ -384,7 +384,7 @@ TEST_CASE("DeepShadows.IncludeVolumes") {
   Rendered in = renderScene(inside);
   const Scene& si = *in.scene;
   for (int k = 0; k < 20; ++k) {
-    Vec3f p(u(rng), 0, u(rng));
+    Vec3f p{u(rng), 0, u(rng)};
     LightSample ls = sampleLight(si, p);
     RayCounters counters;
     float deep = si.lights[0]->shadowMethod->transmittance(si, p, Vec3f(1e-6f), Vec3f(0, 1, 0), ls, counters);

@@ -235,7 +235,9 @@ TEST_CASE("Hair.RoundCurvesAreOneSided") {
   std::string file = writeFile("one_sided.hair", hairFile({4}, points, false, 0.2f));
   test::AttachedShape a = test::attach(Json({{"type", "hair"}, {"file", file}}).dump());
   auto hits = [&](Vec3f o, Vec3f d) {
-    return test::trace(*a.embree, [&](uint32_t) -> const Shape& { return *a.shape; }, o, d, 0, ~0u).hit;
+    return test::trace(
+               *a.embree, [&](uint32_t) -> const Shape& { return *a.shape; }, o, d, 0, ~0u)
+        .hit;
   };
   REQUIRE_FALSE(hits(Vec3f(0.3f, 0, 0), normalize(Vec3f(0.2f, 0.5f, 1))));
   REQUIRE_FALSE(hits(Vec3f(0.3f, 0, 0), Vec3f(0, -1, 0)));
@@ -326,7 +328,9 @@ TEST_CASE("KajiyaKay.MatchesTheSeedsFormula") {
   for (int i = 0; i < n; ++i) {
     SampleStream rng(3, uint64_t(i), 0);
     BsdfSample bs;
-    if (diffuseOnly->sample(sc, rng.next1D(), rng.next2D(), bs)) sum += bs.weight.x;
+    float u1 = rng.next1D();  // drawn in order: not as arguments
+    Vec2f u2 = rng.next2D();
+    if (diffuseOnly->sample(sc, u1, u2, bs)) sum += bs.weight.x;
   }
   REQUIRE(sum / n == Approx(0.2 * M_PI).epsilon(0.01));
 }

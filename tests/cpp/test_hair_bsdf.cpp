@@ -64,7 +64,7 @@ ShadingContext fiberContext(const Vec3f& t, const Vec3f& wo, float h) {
 
 Vec3f randomDirection(std::mt19937& rng) {
   std::uniform_real_distribution<float> u(0, 1);
-  return squareToUniformSphere(Vec2f(u(rng), u(rng)));
+  return squareToUniformSphere(Vec2f{u(rng), u(rng)});
 }
 
 // The integral over the sphere of eval |n . wi| (per channel's mean) at offset h, by
@@ -185,7 +185,8 @@ TEST_CASE("HairBsdf.Reciprocity") {
   std::vector<double> general;
   for (int k = 0; k < 400; ++k) {
     double betaM = 0.1 + 0.9 * u(rng), betaN = 0.1 + 0.9 * u(rng);
-    std::string melanin = "\"eumelanin\": " + num(0.1 + 3 * u(rng)) + ", \"pheomelanin\": " + num(2 * u(rng));
+    double eumelanin = 0.1 + 3 * u(rng), pheomelanin = 2 * u(rng);
+    std::string melanin = "\"eumelanin\": " + num(eumelanin) + ", \"pheomelanin\": " + num(pheomelanin);
     auto m = hair(hairJson(betaM, betaN, melanin + ", \"alpha\": 0"));
     auto tilted = hair(hairJson(betaM, betaN, melanin + ", \"alpha\": 2"));
     Vec3f t = randomDirection(rng), wo = randomDirection(rng);

@@ -579,7 +579,10 @@ TEST_CASE("ImageTexture.LookupCost", "[.bench]") {
   // Random points, and a coherent sweep (one row of texel centres after another, as
   // primary rays of a textured plane would ask).
   std::vector<TextureQuery> randomQueries, coherentQueries;
-  for (int i = 0; i < 1 << 16; ++i) randomQueries.push_back(at(uniform(rng), uniform(rng)));
+  for (int i = 0; i < 1 << 16; ++i) {
+    float s = uniform(rng), t = uniform(rng);  // drawn in order: not as arguments
+    randomQueries.push_back(at(s, t));
+  }
   for (int i = 0; i < 1 << 16; ++i) coherentQueries.push_back(texel(i % n, i / n, n, n));
   for (const char* filter : kFilters) {
     auto scene = sceneWith({{"type", "image"}, {"file", dir.file("noise.exr")}, {"filter", filter}});

@@ -25,8 +25,8 @@ using test::attach;
 std::string expression(const std::string& e, double half, const std::string& extra = "") {
   std::ostringstream s;
   s.precision(17);
-  s << "{\"type\":\"implicit\",\"expression\":\"" << e << "\",\"bounds\":{\"min\":[" << -half << ","
-    << -half << "," << -half << "],\"max\":[" << half << "," << half << "," << half << "]}" << extra << "}";
+  s << "{\"type\":\"implicit\",\"expression\":\"" << e << "\",\"bounds\":{\"min\":[" << -half << "," << -half
+    << "," << -half << "],\"max\":[" << half << "," << half << "," << half << "]}" << extra << "}";
   return s.str();
 }
 
@@ -40,7 +40,8 @@ std::vector<Crossing> crossingsOf(const Built& b, Vec3d o, Vec3d d) {
 using test::Hit;
 
 Hit trace(const Built& b, Vec3f o, Vec3f d) {
-  return test::trace(*b.embree, [&](uint32_t) -> const Shape& { return *b.shape; }, o, d, 0, kCameraRayMask);
+  return test::trace(
+      *b.embree, [&](uint32_t) -> const Shape& { return *b.shape; }, o, d, 0, kCameraRayMask);
 }
 
 // The entry of a ray into the sphere |p - c| = radius (d unit), or -1.
@@ -50,10 +51,14 @@ double sphereEntry(Vec3d o, Vec3d d, Vec3d c, double radius) {
   return disc < 0 ? -1 : -b - std::sqrt(disc);
 }
 
-double angleBetween(Vec3d a, Vec3d b) { return std::atan2(length(cross(a, b)), dot(a, b)); }
+double angleBetween(Vec3d a, Vec3d b) {
+  return std::atan2(length(cross(a, b)), dot(a, b));
+}
 
 // Wyvill's C(q), q = r^2 / R^2, and the q in [0, 1] where C(q) = level (C decreases).
-double wyvill(double q) { return q >= 1 ? 0 : 1 + q * (-22.0 / 9 + q * (17.0 / 9 - q * 4.0 / 9)); }
+double wyvill(double q) {
+  return q >= 1 ? 0 : 1 + q * (-22.0 / 9 + q * (17.0 / 9 - q * 4.0 / 9));
+}
 double wyvillLevel(double level) {
   double lo = 0, hi = 1;
   for (int i = 0; i < 200; ++i) (wyvill(0.5 * (lo + hi)) > level ? lo : hi) = 0.5 * (lo + hi);
@@ -66,8 +71,8 @@ double worstSphereError(const Built& b, int rays, int seed) {
   std::uniform_real_distribution<double> uni(-1, 1);
   double worst = 0;
   for (int i = 0; i < rays; ++i) {
-    Vec3d o = normalize(Vec3d(uni(rng), uni(rng), uni(rng))) * 3.0;
-    Vec3d d = normalize(Vec3d(uni(rng), uni(rng), uni(rng)) * 0.7 - o);
+    Vec3d o = normalize(Vec3d{uni(rng), uni(rng), uni(rng)}) * 3.0;
+    Vec3d d = normalize(Vec3d{uni(rng), uni(rng), uni(rng)} * 0.7 - o);
     double t = sphereEntry(o, d, {0, 0, 0}, 1);
     std::vector<Crossing> c = crossingsOf(b, o, d);
     if (t < 0) continue;
@@ -94,8 +99,8 @@ TEST_CASE("Implicit.SphereExpressionAgainstTheSphere", "[implicit]") {
     std::uniform_real_distribution<double> uni(-1, 1);
     int hits = 0;
     for (int i = 0; i < 500; ++i) {
-      Vec3d o = normalize(Vec3d(uni(rng), uni(rng), uni(rng))) * 3.0;
-      Vec3d d = normalize(Vec3d(uni(rng), uni(rng), uni(rng)) * 0.7 - o);
+      Vec3d o = normalize(Vec3d{uni(rng), uni(rng), uni(rng)}) * 3.0;
+      Vec3d d = normalize(Vec3d{uni(rng), uni(rng), uni(rng)} * 0.7 - o);
       double t = sphereEntry(Vec3d(Vec3f(o)), Vec3d(Vec3f(d)), {0, 0, 0}, 1);
       Hit h = trace(b, Vec3f(o), Vec3f(d));
       REQUIRE(h.hit == (t > 0));
@@ -160,7 +165,7 @@ TEST_CASE("Implicit.BlobsSymmetricCase", "[implicit]") {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> uni(-1, 1);
     for (int i = 0; i < 300; ++i) {
-      Vec3d o(uni(rng) * 3, uni(rng) * 3, 2.5), d = normalize(Vec3d(uni(rng) * 0.5, uni(rng) * 0.5, 0) - o);
+      Vec3d o{uni(rng) * 3, uni(rng) * 3, 2.5}, d = normalize(Vec3d{uni(rng) * 0.5, uni(rng) * 0.5, 0} - o);
       Vec3d mo(-o.x, o.y, o.z), md(-d.x, d.y, d.z);
       std::vector<Crossing> a = crossingsOf(b, o, d), m = crossingsOf(b, mo, md);
       REQUIRE(a.size() == m.size());
@@ -180,15 +185,20 @@ TEST_CASE("Implicit.ParseErrorsNameTheColumn", "[implicit]") {
   };
   const std::string p = "test: x.expression: ";
   CHECK(err("x*x + $") == p + "column 7: unexpected character '$'");
-  CHECK(err("x*x +") == p + "column 6: expected a number, x, y, z, a function or '(', found the end of the expression");
+  CHECK(err("x*x +") ==
+        p + "column 6: expected a number, x, y, z, a function or '(', found the end of the expression");
   CHECK(err("x + )") == p + "column 5: expected a number, x, y, z, a function or '(', found ')'");
-  CHECK(err("") == p + "column 1: expected a number, x, y, z, a function or '(', found the end of the expression");
-  CHECK(err("(x + y") == p + "column 7: expected ')' to close the '(' at column 1, found the end of the expression");
-  CHECK(err("foo(x) - 1") == p + "column 1: unknown name 'foo' (known: x, y, z, sqrt, abs, sin, cos, exp, min, max)");
+  CHECK(err("") ==
+        p + "column 1: expected a number, x, y, z, a function or '(', found the end of the expression");
+  CHECK(err("(x + y") ==
+        p + "column 7: expected ')' to close the '(' at column 1, found the end of the expression");
+  CHECK(err("foo(x) - 1") ==
+        p + "column 1: unknown name 'foo' (known: x, y, z, sqrt, abs, sin, cos, exp, min, max)");
   CHECK(err("2 * min(x) - 1") == p + "column 5: 'min' takes 2 arguments, got 1");
   CHECK(err("sqrt(x, y)") == p + "column 1: 'sqrt' takes 1 argument, got 2");
   CHECK(err("sqrt x") == p + "column 6: expected '(' after 'sqrt', found 'x'");
-  CHECK(err("max(x, y") == p + "column 9: expected ',' or ')' in the arguments of 'max', found the end of the expression");
+  CHECK(err("max(x, y") ==
+        p + "column 9: expected ',' or ')' in the arguments of 'max', found the end of the expression");
   CHECK(err("x y") == p + "column 3: expected an operator, found 'y'");
   CHECK(err("1e+ * x") == p + "column 4: expected the digits of an exponent");
   CHECK(err("1.2.3") == p + "column 4: expected an operator, found '.3'");
@@ -199,7 +209,8 @@ TEST_CASE("Implicit.ParseErrorsNameTheColumn", "[implicit]") {
                       "test: x.bounds: missing required key (an expression needs its object-space box)");
   REQUIRE_THROWS_WITH(build(R"({"type":"implicit","expression":"x","blobs":[]})"),
                       "test: x: give exactly one of 'expression' and 'blobs'");
-  REQUIRE_THROWS_WITH(build(R"({"type":"implicit","blobs":[]})"), "test: x.blobs: expected at least one blob");
+  REQUIRE_THROWS_WITH(build(R"({"type":"implicit","blobs":[]})"),
+                      "test: x.blobs: expected at least one blob");
   REQUIRE_THROWS_WITH(build(R"({"type":"implicit","blobs":[{"center":[0,0,0],"radius":-1}]})"),
                       "test: x.blobs[0].radius: expected a positive number, got -1");
   REQUIRE_THROWS_WITH(build(expression("x", 1, ",\"threshold\":1")),
@@ -211,13 +222,16 @@ TEST_CASE("Implicit.ParseErrorsNameTheColumn", "[implicit]") {
 TEST_CASE("Implicit.PrecedenceAndFunctionsSeenThroughGeometry", "[implicit]") {
   // Each F is a plane x = x0 (or has its first zero there) on the ray along +x from x = -2;
   // a wrong precedence or associativity would move or remove the plane (noted at each).
-  struct Case { const char* e; double x0; };
+  struct Case {
+    const char* e;
+    double x0;
+  };
   const Case cases[] = {
-      {"2^3^2 - 512 + x", 0},          // right-associative: 2^9 (left: 64, plane at 448: a miss)
-      {"-x^2 + 0.25", -0.5},           // -(x^2) (with (-x)^2 F > 0 everywhere: a miss)
-      {"8/2/2 - 2 + x", 0},            // left-associative (right: 8/(2/2) = 8)
-      {"1 - 2 - 3 + 4 + x", 0},        // left-associative
-      {"2 + 3 * x", -2.0 / 3},         // * before +
+      {"2^3^2 - 512 + x", 0},    // right-associative: 2^9 (left: 64, plane at 448: a miss)
+      {"-x^2 + 0.25", -0.5},     // -(x^2) (with (-x)^2 F > 0 everywhere: a miss)
+      {"8/2/2 - 2 + x", 0},      // left-associative (right: 8/(2/2) = 8)
+      {"1 - 2 - 3 + 4 + x", 0},  // left-associative
+      {"2 + 3 * x", -2.0 / 3},   // * before +
       {"(x + 1) * 2 - 2.5", 0.25},
       {"-(-x) - 0.2", 0.2},
       {".5e1 * x - 1", 0.2},
@@ -227,8 +241,8 @@ TEST_CASE("Implicit.PrecedenceAndFunctionsSeenThroughGeometry", "[implicit]") {
       {"cos(0) - 1 + sin(0) + x - 0.3", 0.3},
       {"max(x, -1) - 0.25", 0.25},
       {"min(x, 1) + 0.25", -0.25},
-      {"x^-1 + 2", -0.5},              // integer powers: 1 / x, with -(0.5)^-1 = -2
-      {"-2^2 + 4 + x", 0},             // -(2^2)
+      {"x^-1 + 2", -0.5},   // integer powers: 1 / x, with -(0.5)^-1 = -2
+      {"-2^2 + 4 + x", 0},  // -(2^2)
   };
   for (const Case& c : cases) {
     INFO(c.e);
@@ -243,7 +257,7 @@ TEST_CASE("Implicit.PrecedenceAndFunctionsSeenThroughGeometry", "[implicit]") {
   std::mt19937 rng(6);
   std::uniform_real_distribution<double> uni(-1, 1);
   for (int i = 0; i < 200; ++i) {
-    Vec3d o = normalize(Vec3d(uni(rng), uni(rng), uni(rng))) * 3.0;
+    Vec3d o = normalize(Vec3d{uni(rng), uni(rng), uni(rng)}) * 3.0;
     Vec3d d = normalize(-o + Vec3d(uni(rng), 0, 0) * 0.3);
     for (const Crossing& c : crossingsOf(e, o, d)) {
       Vec3d p = o + d * c.t;
@@ -272,8 +286,8 @@ TEST_CASE("Implicit.TangentSpawnedAndFarRays", "[implicit]") {
   std::uniform_real_distribution<double> uni(-1, 1);
   int self = 0, wrong = 0, n = 0;
   for (int i = 0; i < 1000; ++i) {
-    Vec3d o = normalize(Vec3d(uni(rng), uni(rng), uni(rng))) * 3.0;
-    Vec3f d(normalize(Vec3d(uni(rng), uni(rng), uni(rng)) * 0.9 - o));
+    Vec3d o = normalize(Vec3d{uni(rng), uni(rng), uni(rng)}) * 3.0;
+    Vec3f d(normalize(Vec3d{uni(rng), uni(rng), uni(rng)} * 0.9 - o));
     Hit h = trace(b, Vec3f(o), d);
     if (!h.hit) continue;
     ++n;
@@ -282,16 +296,19 @@ TEST_CASE("Implicit.TangentSpawnedAndFarRays", "[implicit]") {
     self += trace(b, offsetRayOrigin(h.s.p, h.s.pError, h.s.ng, wr), wr).hit;
     Hit far = trace(b, offsetRayOrigin(h.s.p, h.s.pError, h.s.ng, wt), wt);
     double chord = -2 * dot(Vec3d(wt), Vec3d(h.s.ng));
-    if (!far.hit || far.t < 1e-3) ++self;
-    else if (std::abs(far.t - chord) > 1e-4) ++wrong;
+    if (!far.hit || far.t < 1e-3)
+      ++self;
+    else if (std::abs(far.t - chord) > 1e-4)
+      ++wrong;
   }
   REQUIRE(n > 300);
   REQUIRE(self == 0);
   REQUIRE(wrong == 0);
   // 1e5 from the origin: solved in object space (double), hits within tolerance of the
   // sphere along the exact float ray, pError covering the float rounding there.
-  Built f = attach(expression("sqrt(x*x + y*y + z*z) - 1", 1.2,
-                              ",\"lipschitz\":1,\"tolerance\":1e-5,\"transform\":[{\"translate\":[1e5,-3e4,2e4]}]"));
+  Built f = attach(
+      expression("sqrt(x*x + y*y + z*z) - 1", 1.2,
+                 ",\"lipschitz\":1,\"tolerance\":1e-5,\"transform\":[{\"translate\":[1e5,-3e4,2e4]}]"));
   const Vec3d C(1e5, -3e4, 2e4);
   Hit axis = trace(f, Vec3f(C + Vec3d(-5, 0, 0)), {1, 0, 0});
   REQUIRE(axis.hit);

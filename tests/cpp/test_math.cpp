@@ -21,7 +21,7 @@ TEST_CASE("Vec3.OrthonormalBasis") {
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(-1, 1);
   for (int i = 0; i < 1000; ++i) {
-    Vec3f n = normalize(Vec3f(u(rng), u(rng), u(rng)));
+    Vec3f n = normalize(Vec3f{u(rng), u(rng), u(rng)});
     Vec3f s, t;
     orthonormalBasis(n, s, t);
     REQUIRE(std::abs(dot(n, s)) < 1e-6f);
@@ -49,7 +49,8 @@ TEST_CASE("Transform.ComposesInListOrder") {
 }
 
 TEST_CASE("Transform.InverseAndNormals") {
-  Transform m = Transform::translate({1, 2, 3}) * Transform::rotate({1, 1, 0}, 33) * Transform::scale({1, 4, 0.5});
+  Transform m =
+      Transform::translate({1, 2, 3}) * Transform::rotate({1, 1, 0}, 33) * Transform::scale({1, 4, 0.5});
   Transform inv = m.inverse();
   Vec3d p{0.3, -2, 7};
   Vec3d back = inv.point(m.point(p));
@@ -88,9 +89,9 @@ TEST_CASE("Quadratic.TangentAndMiss") {
   REQUIRE(solveQuadratic(1.0, -2.0 / 3.0, 1.0 / 9.0, t0, t1));
   REQUIRE(t0 == Approx(1.0 / 3.0).epsilon(1e-7));
   REQUIRE(t1 == Approx(1.0 / 3.0).epsilon(1e-7));
-  REQUIRE_FALSE(solveQuadratic(1.0, 0.0, 1.0, t0, t1));  // x^2 + 1
+  REQUIRE_FALSE(solveQuadratic(1.0, 0.0, 1.0, t0, t1));          // x^2 + 1
   REQUIRE_FALSE(solveQuadratic(1.0, -2.0, 1.0 + 1e-6, t0, t1));  // misses by more than rounding
-  REQUIRE(solveQuadratic(0.0, 2.0, -4.0, t0, t1));  // linear
+  REQUIRE(solveQuadratic(0.0, 2.0, -4.0, t0, t1));               // linear
   REQUIRE(t0 == 2.0);
 }
 
@@ -138,7 +139,9 @@ TEST_CASE("Optics.TotalInternalReflection") {
   // Leaving glass (eta = 1.5): the critical angle is asin(1 / 1.5) = 41.81 degrees.
   Vec3f n(0, 0, 1), wt;
   double critical = std::asin(1 / 1.5) * 180 / M_PI;
-  auto dir = [](double deg) { return Vec3f(float(std::sin(deg * M_PI / 180)), 0, float(std::cos(deg * M_PI / 180))); };
+  auto dir = [](double deg) {
+    return Vec3f(float(std::sin(deg * M_PI / 180)), 0, float(std::cos(deg * M_PI / 180)));
+  };
   REQUIRE(refractDirection(dir(critical - 0.01), n, 1.5f, wt));
   REQUIRE_FALSE(refractDirection(dir(critical + 0.01), n, 1.5f, wt));
   REQUIRE_FALSE(refractDirection(dir(80), n, 1.5f, wt));

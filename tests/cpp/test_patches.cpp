@@ -74,7 +74,9 @@ Traced trace(const Scene& scene, Vec3f o, Vec3f d, uint32_t mask = kCameraRayMas
   return out;
 }
 
-bool finite(const SurfaceHit& s) { return isFinite(s.p) && isFinite(s.ng) && isFinite(s.ns) && isFinite(s.pError); }
+bool finite(const SurfaceHit& s) {
+  return isFinite(s.p) && isFinite(s.ng) && isFinite(s.ns) && isFinite(s.pError);
+}
 
 // The exact hit of the float ray on a patch, by Newton in double from a nearby guess.
 bezier::NewtonResult exactHit(const bezier::Patch& p, Vec3f o, Vec3f d, double u, double v, double t) {
@@ -94,17 +96,17 @@ TEST_CASE("Patches.PlanarPatchExactHitsAndNormals", "[patches]") {
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> pos(-0.95f, 0.95f), tilt(-0.4f, 0.4f);
   for (int i = 0; i < 500; ++i) {
-    Vec3f o{pos(rng), pos(rng), 3.0f}, d = normalize(Vec3f(tilt(rng), tilt(rng), -1));
+    Vec3f o{pos(rng), pos(rng), 3.0f}, d = normalize(Vec3f{tilt(rng), tilt(rng), -1});
     double t = (double(o.z) - 0.3) / -double(d.z);  // the plane, in double, for the float ray
     Vec3d x = Vec3d(o) + Vec3d(d) * t;
     if (std::abs(x.x) > 0.999 || std::abs(x.y) > 0.999) continue;
     Traced h = trace(*scene, o, d);
     REQUIRE(h.hit);
     REQUIRE(finite(h.s));
-    REQUIRE(std::abs(h.rh.t - t) <= 2e-7 * t);             // float t: within an ulp or two
-    REQUIRE(length(Vec3d(h.s.p) - x) <= 4e-7);             // the float point: within an ulp or two
-    REQUIRE(length(h.s.ng - Vec3f(0, 0, 1)) <= 1e-7f);     // exact normal
-    REQUIRE(std::abs(h.s.uv.x - (x.x + 1) / 2) <= 1e-6);   // (u, v) the patch parameters
+    REQUIRE(std::abs(h.rh.t - t) <= 2e-7 * t);            // float t: within an ulp or two
+    REQUIRE(length(Vec3d(h.s.p) - x) <= 4e-7);            // the float point: within an ulp or two
+    REQUIRE(length(h.s.ng - Vec3f(0, 0, 1)) <= 1e-7f);    // exact normal
+    REQUIRE(std::abs(h.s.uv.x - (x.x + 1) / 2) <= 1e-6);  // (u, v) the patch parameters
     REQUIRE(std::abs(h.s.uv.y - (x.y + 1) / 2) <= 1e-6);
   }
   // Misses beside the patch, and a ray parallel to the plane (tangent) just above it.
@@ -137,9 +139,10 @@ TEST_CASE("Patches.HyperbolicParaboloidAnalytic", "[patches]") {
   for (int i = 0; i < 400; ++i) {
     Vec3d target{pos(rng), pos(rng), 0};
     target.z = target.x * target.y;
-    Vec3d from = target + normalize(Vec3d(dir(rng), dir(rng), 1.5)) * 2.0;
+    Vec3d from = target + normalize(Vec3d{dir(rng), dir(rng), 1.5}) * 2.0;
     Vec3f o(from), d(normalize(target - from));
-    double a = double(d.x) * d.y, b = double(o.x) * d.y + double(o.y) * d.x - d.z, c = double(o.x) * o.y - o.z;
+    double a = double(d.x) * d.y, b = double(o.x) * d.y + double(o.y) * d.x - d.z,
+           c = double(o.x) * o.y - o.z;
     double disc = b * b - 4 * a * c;
     REQUIRE(disc >= 0);
     double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
@@ -170,13 +173,13 @@ TEST_CASE("Patches.CurvedPatchSatisfiesItsEquation", "[patches]") {
   bezier::Patch dome = domePatch(), bent = dome;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> jitter(-0.15, 0.15), pos(-2, 2);
-  for (Vec3d& c : bent) c += Vec3d(jitter(rng), jitter(rng), jitter(rng));
+  for (Vec3d& c : bent) c += Vec3d{jitter(rng), jitter(rng), jitter(rng)};
   for (const bezier::Patch& patch : {dome, bent}) {
     auto scene = patchScene({patch});
     int hits = 0;
     for (int i = 0; i < 2000; ++i) {
       Vec3f o{float(pos(rng)), float(pos(rng)), 3}, d = normalize(Vec3f(0.5f, 0.5f, 0.2f) - o);
-      d = normalize(d + Vec3f(float(jitter(rng)), float(jitter(rng)), 0));
+      d = normalize(d + Vec3f{float(jitter(rng)), float(jitter(rng)), 0});
       Traced h = trace(*scene, o, d);
       if (!h.hit) continue;
       ++hits;
@@ -237,7 +240,7 @@ TEST_CASE("Patches.DegenerateCorners", "[patches]") {
   std::normal_distribution<float> g(0, 1);
   int hits = 0;
   for (int i = 0; i < 3000; ++i) {
-    Vec3f from = normalize(Vec3f(g(rng), g(rng), g(rng))) * 8.0f;
+    Vec3f from = normalize(Vec3f{g(rng), g(rng), g(rng)}) * 8.0f;
     Vec3f to{g(rng), g(rng), 1.5f + g(rng)};
     Traced h = trace(*teapot, from, normalize(to - from));
     if (!h.hit) continue;
@@ -256,7 +259,7 @@ TEST_CASE("Patches.OccludedAgreesWithIntersect", "[patches]") {
   std::normal_distribution<float> g(0, 1);
   int occludedCount = 0;
   for (int i = 0; i < 2000; ++i) {
-    Vec3f from = normalize(Vec3f(g(rng), g(rng), g(rng))) * 7.0f, to{g(rng), g(rng), 1.5f + g(rng)};
+    Vec3f from = normalize(Vec3f{g(rng), g(rng), g(rng)}) * 7.0f, to{g(rng), g(rng), 1.5f + g(rng)};
     Ray ray;
     ray.origin = from;
     ray.direction = normalize(to - from);
@@ -282,7 +285,8 @@ TEST_CASE("Patches.AccuracyKnob", "[patches]") {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> pos(0.1f, 0.6f);
   std::vector<std::pair<Vec3f, Vec3f>> rays;
-  for (int i = 0; i < 300; ++i) rays.push_back({{pos(rng), pos(rng), 3}, normalize(Vec3f(0.05f, -0.03f, -1))});
+  for (int i = 0; i < 300; ++i)
+    rays.push_back({{pos(rng), pos(rng), 3}, normalize(Vec3f(0.05f, -0.03f, -1))});
   auto meanError = [&](double radius, bool newton) {
     auto scene = patchScene({dome}, {{"max_sphere_radius", radius}, {"newton", newton}});
     double sum = 0;
@@ -321,7 +325,7 @@ TEST_CASE("Patches.SpawnedRaysNoSelfHits", "[patches]") {
     int selfHits = 0, rawSelfHits = 0, hits = 0;
     float maxOffset = 0;
     for (int i = 0; i < 1500; ++i) {
-      Vec3f o = Vec3f(shift) + Vec3f(pos(rng), pos(rng), 4), d = normalize(Vec3f(0.1f, 0.05f, -1));
+      Vec3f o = Vec3f(shift) + Vec3f{pos(rng), pos(rng), 4}, d = normalize(Vec3f(0.1f, 0.05f, -1));
       Traced h = trace(*scene, o, d);
       if (!h.hit) continue;
       ++hits;
@@ -341,8 +345,8 @@ TEST_CASE("Patches.SpawnedRaysNoSelfHits", "[patches]") {
         if (raw.hit && (k == 0 || raw.rh.t < 1e-3f)) ++rawSelfHits;
       }
     }
-    INFO("shift " << shift.x << ": hits " << hits << ", self-hits " << selfHits << ", without offset " << rawSelfHits
-                  << ", max offset " << maxOffset);
+    INFO("shift " << shift.x << ": hits " << hits << ", self-hits " << selfHits << ", without offset "
+                  << rawSelfHits << ", max offset " << maxOffset);
     REQUIRE(hits > 700);
     REQUIRE(selfHits == 0);
     REQUIRE(rawSelfHits > 0);
@@ -395,7 +399,8 @@ TEST_CASE("Patches.InlineAndFileErrors", "[patches]") {
   REQUIRE_NOTHROW(load("1\n" + indices + vertices));
   REQUIRE_THROWS_WITH(load("one\n" + indices + vertices),
                       f + ":1: expected a patch count (one positive integer), got 'one'");
-  REQUIRE_THROWS_WITH(load("0\n" + vertices), f + ":1: expected a patch count (one positive integer), got '0'");
+  REQUIRE_THROWS_WITH(load("0\n" + vertices),
+                      f + ":1: expected a patch count (one positive integer), got '0'");
   REQUIRE_THROWS_WITH(load("2\n" + indices + vertices),
                       f + ":3: patch 2 of 2: expected 16 comma-separated vertex indices, got 1");
   REQUIRE_THROWS_WITH(load("1\n1,2,3,4,5,6,7,8,9,10,11,12,13,14,15\n" + vertices),
@@ -412,34 +417,43 @@ TEST_CASE("Patches.InlineAndFileErrors", "[patches]") {
                       f + ":5: vertex 2 of 16: expected 3 comma-separated coordinates x,y,z, got 2");
   std::string word = vertices;
   word.replace(word.find("1.0,0,0"), 7, "1.0,zero,0");
-  REQUIRE_THROWS_WITH(load("1\n" + indices + word), f + ":5: vertex 2 of 16: expected a finite number, got 'zero'");
+  REQUIRE_THROWS_WITH(load("1\n" + indices + word),
+                      f + ":5: vertex 2 of 16: expected a finite number, got 'zero'");
   REQUIRE_THROWS_WITH(load("1\n" + indices + "16\n0,0,0\n"),
                       f + ":5: unexpected end of file: expected vertex 2 of 16 (x,y,z)");
   REQUIRE_THROWS_WITH(load("1\n" + indices), f + ":3: unexpected end of file: expected a vertex count");
-  REQUIRE_THROWS_WITH(load("1\n" + indices + vertices + "1,2,3\n"), f + ":20: unexpected content after the last vertex");
+  REQUIRE_THROWS_WITH(load("1\n" + indices + vertices + "1,2,3\n"),
+                      f + ":20: unexpected content after the last vertex");
   // Blank lines and '#' comments are skipped (line numbers still count them).
   REQUIRE_THROWS_WITH(load("# a comment\n\n1\n" + indices + "16\n0,0\n"),
                       f + ":6: vertex 1 of 16: expected 3 comma-separated coordinates x,y,z, got 2");
   fs::remove_all(dir);
 
   // Inline patches.
-  REQUIRE_THROWS_WITH(test::scene(R"({"objects":[{"type":"bezier_patch","patches":[[[0,0,0]]]}]})"),
-                      "test: objects[0].patches[0]: expected a list of 16 control points [x, y, z], got [[0,0,0]]");
+  REQUIRE_THROWS_WITH(
+      test::scene(R"({"objects":[{"type":"bezier_patch","patches":[[[0,0,0]]]}]})"),
+      "test: objects[0].patches[0]: expected a list of 16 control points [x, y, z], got [[0,0,0]]");
   Json bad = patchJson(domePatch());
   bad[5] = {1, 2};
   Json scene = {{"objects", Json::array({{{"type", "bezier_patch"}, {"patches", Json::array({bad})}}})}};
-  REQUIRE_THROWS_WITH(loadSceneJson(scene, "test", LANCER_SOURCE_DIR),
-                      "test: objects[0].patches[0][5]: expected a point [x, y, z] of finite numbers, got [1,2]");
+  REQUIRE_THROWS_WITH(
+      loadSceneJson(scene, "test", LANCER_SOURCE_DIR),
+      "test: objects[0].patches[0][5]: expected a point [x, y, z] of finite numbers, got [1,2]");
   REQUIRE_THROWS_WITH(test::scene(R"({"objects":[{"type":"bezier_patch"}]})"),
                       "test: objects[0]: give the control points as 'patches' or a patch 'file'");
-  REQUIRE_THROWS_WITH(test::scene(R"({"objects":[{"type":"bezier_patch","file":"scenes/data/teapot.patches","max_depth":11}]})"),
-                      "test: objects[0].max_depth: expected at most 10 (4^depth spheres per patch), got 11");
-  REQUIRE_THROWS_WITH(test::scene(R"({"objects":[{"type":"bezier_patch","file":"scenes/data/teapot.patches","max_sphere_radius":1e-9,"max_depth":10}]})"),
-                      "test: objects[0].max_sphere_radius: the bounding-sphere tree would exceed 4194304 spheres: "
-                      "raise max_sphere_radius or lower max_depth");
+  REQUIRE_THROWS_WITH(
+      test::scene(
+          R"({"objects":[{"type":"bezier_patch","file":"scenes/data/teapot.patches","max_depth":11}]})"),
+      "test: objects[0].max_depth: expected at most 10 (4^depth spheres per patch), got 11");
+  REQUIRE_THROWS_WITH(
+      test::scene(
+          R"({"objects":[{"type":"bezier_patch","file":"scenes/data/teapot.patches","max_sphere_radius":1e-9,"max_depth":10}]})"),
+      "test: objects[0].max_sphere_radius: the bounding-sphere tree would exceed 4194304 spheres: "
+      "raise max_sphere_radius or lower max_depth");
   bezier::Patch flat;
   for (Vec3d& c : flat) c = {1, 2, 3};
-  REQUIRE_THROWS_WITH(patchScene({flat}), "test: objects[0].patches: patch 1 is degenerate (all 16 control points coincide)");
+  REQUIRE_THROWS_WITH(patchScene({flat}),
+                      "test: objects[0].patches: patch 1 is degenerate (all 16 control points coincide)");
 }
 
 TEST_CASE("Patches.TeapotFileLoads", "[patches]") {

@@ -105,7 +105,7 @@ TEST_CASE("Polygon.InclusionTestsAgree", "[polygon]") {
     for (int i = 0; i < 250; ++i) {
       Point2 q{u(rng), u(rng)};
       if (polygon::boundaryDistance(v.data(), v.size(), q) < 1e-5) continue;  // float rays: 1e-5 margin
-      Vec3d target = toWorld.point(Vec3d(q.x, q.y, 0)), from = target + Vec3d(u(rng), u(rng), 4);
+      Vec3d target = toWorld.point(Vec3d(q.x, q.y, 0)), from = target + Vec3d{u(rng), u(rng), 4};
       Vec3f o = Vec3f(from), d = Vec3f(normalize(target - from));
       RayHit a, b;
       bool ha = hits(crossing, o, d, &a), hb = hits(angle, o, d, &b);
@@ -224,8 +224,8 @@ TEST_CASE("Polygon.SpawnedRaysAndFarFromOrigin", "[polygon]") {
     Vec3d n = normalize(toWorld.normal(Vec3d(0, 0, 1))), c = toWorld.point(Vec3d(0.0));
     int hitsSeen = 0, selfHits = 0;
     for (int i = 0; i < 2000; ++i) {
-      Vec3d target = toWorld.point(Vec3d(u(rng), u(rng), 0)),
-            from = target + normalize(Vec3d(u(rng), u(rng), u(rng))) * 5.0;
+      Vec3d target = toWorld.point(Vec3d{u(rng), u(rng), 0}),
+            from = target + normalize(Vec3d{u(rng), u(rng), u(rng)}) * 5.0;
       Ray r;
       r.origin = Vec3f(from);
       r.direction = Vec3f(normalize(target - from));

@@ -252,8 +252,8 @@ TEST_CASE("Quadric.AnalyticHitsAndNormals", "[quadrics]") {
         auto s = make(k, capped, transform);
         int hits = 0;
         for (int i = 0; i < 300; ++i) {
-          Vec3d target = (k.lo + k.hi) * 0.5 + (k.hi - k.lo) * 0.5 * Vec3d(u(rng), u(rng), u(rng));
-          Vec3d from = target + normalize(Vec3d(u(rng), u(rng), u(rng))) * 8.0;
+          Vec3d target = (k.lo + k.hi) * 0.5 + (k.hi - k.lo) * 0.5 * Vec3d{u(rng), u(rng), u(rng)};
+          Vec3d from = target + normalize(Vec3d{u(rng), u(rng), u(rng)}) * 8.0;
           Vec3f o = toFloat(s->toWorld.point(from)), d = toFloat(normalize(s->toWorld.vector(target - from)));
           auto ref = refFirstHit(*s, o, d);
           Traced tr = trace(*s, o, d);
@@ -364,9 +364,9 @@ TEST_CASE("Quadric.FarFromOrigin", "[quadrics]") {
     auto s = make(k, true, 2);
     int hits = 0;
     for (int i = 0; i < 200; ++i) {
-      Vec3d target = (k.lo + k.hi) * 0.5 + (k.hi - k.lo) * 0.45 * Vec3d(u(rng), u(rng), u(rng));
+      Vec3d target = (k.lo + k.hi) * 0.5 + (k.hi - k.lo) * 0.45 * Vec3d{u(rng), u(rng), u(rng)};
       Vec3d w = s->toWorld.point(target);
-      Vec3d from = i % 2 ? Vec3d(0.0) : w + normalize(Vec3d(u(rng), u(rng), u(rng))) * 8.0;
+      Vec3d from = i % 2 ? Vec3d(0.0) : w + normalize(Vec3d{u(rng), u(rng), u(rng)}) * 8.0;
       Vec3f o = toFloat(from), d = toFloat(normalize(w - from));
       auto ref = refFirstHit(*s, o, d);
       Traced tr = trace(*s, o, d);
@@ -440,8 +440,8 @@ TEST_CASE("Quadric.SpawnedRaysNoSelfHits", "[quadrics]") {
       for (int transform : {0, 1, 2}) {
         auto s = make(k, capped, transform);
         for (int i = 0; i < 150; ++i) {
-          Vec3d target = (k.lo + k.hi) * 0.5 + (k.hi - k.lo) * 0.45 * Vec3d(u(rng), u(rng), u(rng));
-          Vec3d from = target + normalize(Vec3d(u(rng), u(rng), u(rng))) * 8.0;
+          Vec3d target = (k.lo + k.hi) * 0.5 + (k.hi - k.lo) * 0.45 * Vec3d{u(rng), u(rng), u(rng)};
+          Vec3d from = target + normalize(Vec3d{u(rng), u(rng), u(rng)}) * 8.0;
           Vec3f o = toFloat(s->toWorld.point(from)), d = toFloat(normalize(s->toWorld.vector(target - from)));
           Traced tr = trace(*s, o, d);
           if (!tr.hit) continue;
@@ -501,8 +501,8 @@ TEST_CASE("Quadric.CoefficientsAgreeWithKinds", "[quadrics]") {
                       {"bounds", {{"min", {k.lo.x, k.lo.y, k.lo.z}}, {"max", {k.hi.x, k.hi.y, k.hi.z}}}}};
       auto a = make(k, false, 1, named), b = make(k, false, 1, general);
       for (int i = 0; i < 300; ++i) {
-        Vec3d target = (k.lo + k.hi) * 0.5 + (k.hi - k.lo) * 0.5 * Vec3d(u(rng), u(rng), u(rng));
-        Vec3d from = target + normalize(Vec3d(u(rng), u(rng), u(rng))) * 8.0;
+        Vec3d target = (k.lo + k.hi) * 0.5 + (k.hi - k.lo) * 0.5 * Vec3d{u(rng), u(rng), u(rng)};
+        Vec3d from = target + normalize(Vec3d{u(rng), u(rng), u(rng)}) * 8.0;
         Vec3f o = toFloat(a->toWorld.point(from)), d = toFloat(normalize(a->toWorld.vector(target - from)));
         Traced ta = trace(*a, o, d), tb = trace(*b, o, d);
         INFO(k.kind << " scale " << scale << " ray " << i);
@@ -539,8 +539,8 @@ TEST_CASE("Quadric.CoefficientsAgreeWithKinds", "[quadrics]") {
                            {"coefficients", coef},
                            {"bounds", {{"min", {-2, -2, -2}}, {"max", {2, 2, 2}}}}});
   for (int i = 0; i < 500; ++i) {
-    Vec3d target(u(rng) * 1.2, u(rng) * 1.2, u(rng) * 0.8),
-        from = target + normalize(Vec3d(u(rng), u(rng), u(rng))) * 6.0;
+    Vec3d target{u(rng) * 1.2, u(rng) * 1.2, u(rng) * 0.8},
+        from = target + normalize(Vec3d{u(rng), u(rng), u(rng)}) * 6.0;
     Vec3f o = toFloat(from), d = toFloat(normalize(target - from));
     Traced ta = trace(*named, o, d), tb = trace(*general, o, d);
     REQUIRE(ta.hit == tb.hit);
@@ -656,11 +656,13 @@ TEST_CASE("Quadric.AreaSamplesAreUniform", "[quadrics]") {
   double mz = 0, mz2 = 0, caps = 0;
   const int n = 20000;
   for (int i = 0; i < n; ++i) {
-    SurfaceSample a = sphere->sampleArea({u(rng), u(rng)}, u(rng));
+    Vec2f ua{u(rng), u(rng)};  // drawn in order: not as arguments
+    SurfaceSample a = sphere->sampleArea(ua, u(rng));
     REQUIRE(std::abs(length(a.p) - 1) < 1e-6f);
     REQUIRE(dot(a.n, a.p) > 0.999f);
     mz += a.p.z / n, mz2 += a.p.z * a.p.z / n;
-    SurfaceSample b = cyl->sampleArea({u(rng), u(rng)}, u(rng));
+    Vec2f ub{u(rng), u(rng)};
+    SurfaceSample b = cyl->sampleArea(ub, u(rng));
     caps += (b.p.z < 1e-6f || b.p.z > 3 - 1e-6f) ? 1.0 / n : 0;
   }
   CHECK(std::abs(mz) < 0.02);

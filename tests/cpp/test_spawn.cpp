@@ -27,9 +27,9 @@ SpawnStats sphereSpawns(const Scene& sceneRef, Vec3d centre, double radius, bool
   std::normal_distribution<double> g(0, 1);
   SpawnStats stats;
   for (int i = 0; i < 4000; ++i) {
-    Vec3d n = normalize(Vec3d(g(rng), g(rng), g(rng)));
+    Vec3d n = normalize(Vec3d{g(rng), g(rng), g(rng)});
     Vec3d target = centre + n * radius;
-    Vec3d from = centre + n * (radius * 3) + Vec3d(g(rng), g(rng), g(rng)) * 0.5;
+    Vec3d from = centre + n * (radius * 3) + Vec3d{g(rng), g(rng), g(rng)} * 0.5;
     Ray ray;
     ray.origin = Vec3f(from);
     ray.direction = Vec3f(normalize(target - from));
@@ -91,7 +91,8 @@ TEST_CASE("Sphere.SpawnedRaysNearOrigin") {
 TEST_CASE("Quad.NoShadowAcneFarFromOrigin") {
   // A plane 1e4 units from the origin, lit by a point light and by a directional light
   // at 2 degrees above the horizon: every shadow ray from the plane must reach the light.
-  auto scene = test::scene(R"({"objects":[{"type":"quad","corner":[9900,10000,9900],"edge_u":[0,0,200],"edge_v":[200,0,0]}]})");
+  auto scene = test::scene(
+      R"({"objects":[{"type":"quad","corner":[9900,10000,9900],"edge_u":[0,0,200],"edge_v":[200,0,0]}]})");
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(9910, 10090);
   Vec3f grazing = normalize(Vec3f(1, std::tan(radians(2)), 0.3f));

@@ -140,7 +140,7 @@ TEST_CASE("MajorantGrid.BoundsTheTrilinearDensity") {
     auto grid = makeGrid(1.0);
     auto acc = grid->getAccessor();
     for (int n = 0; n < 300; ++n) {
-      openvdb::Coord c(int(u(rng) * 12), int(u(rng) * 12), int(u(rng) * 12));
+      openvdb::Coord c{int(u(rng) * 12), int(u(rng) * 12), int(u(rng) * 12)};
       float v = float(u(rng) * 2 - 0.3);  // some negative: clamped at 0
       acc.setValue(c, v);
       if (u(rng) < 0.2) acc.setValueOff(c);  // inactive but non-zero: samplers still read it
@@ -153,8 +153,8 @@ TEST_CASE("MajorantGrid.BoundsTheTrilinearDensity") {
       return std::max(openvdb::tools::BoxSampler::sample(sampler, q), 0.f);
     };
     for (int r = 0; r < 200; ++r) {
-      openvdb::Vec3d o(u(rng) * 40 - 10, u(rng) * 40 - 10, u(rng) * 40 - 10);
-      openvdb::Vec3d target(u(rng) * 26 - 1, u(rng) * 14 - 1, u(rng) * 14 - 1);
+      openvdb::Vec3d o{u(rng) * 40 - 10, u(rng) * 40 - 10, u(rng) * 40 - 10};
+      openvdb::Vec3d target{u(rng) * 26 - 1, u(rng) * 14 - 1, u(rng) * 14 - 1};
       openvdb::Vec3d d = (target - o);
       d.normalize();
       if (r % 7 == 0) d = openvdb::Vec3d(1, 0, 0);  // axis-aligned rays
