@@ -103,6 +103,12 @@ Strands readHairFile(std::string_view bytes, const std::string& name) {
   const uint64_t perPoint = 12 + (flags & 4 ? 4 : 0) + (flags & 8 ? 4 : 0) + (flags & 16 ? 12 : 0);
   checkSize(name, (flags & 1 ? 2ull * strands : 0) + perPoint * points, bytes.size() - kHairHeaderBytes);
 
+  // Before anything is allocated by the strand count: without a segments array the count
+  // is bounded by nothing in the file's size (a 308-byte file asked for 2.7 GB).
+  if (uint64_t(strands) * 2 > points)
+    fail(name, "its header says " + plural(strands, "strand", "strands") + " and " +
+                   plural(points, "point", "points") + ": a strand needs at least 2");
+
   Strands s;
   Reader r(bytes.substr(kHairHeaderBytes));
   s.counts.resize(strands);

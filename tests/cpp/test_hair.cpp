@@ -135,6 +135,12 @@ TEST_CASE("HairFile.Errors") {
   float minus = -0.5f;
   std::memcpy(&negative[128 + 4 + 7 * 12 + 2 * 4], &minus, 4);
   REQUIRE(message(negative) == "h.hair: the thickness of point 2 is -0.500000 (it must be finite and >= 0)");
+  // More strands than half the points, without a segments array (fuzz_hair: 671 million
+  // strands in a 308-byte file were allocated before the sum was checked).
+  std::string many = hairFile({2, 2}, {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}, {5, 0, 0}}, false);
+  REQUIRE(message(many) == "no error");  // the control: 2 strands of 2 segments, 6 points
+  many[4] = 4;                           // 4 strands
+  REQUIRE(message(many) == "h.hair: its header says 4 strands and 6 points: a strand needs at least 2");
 }
 
 TEST_CASE("HairFile.StrandsFormat") {
