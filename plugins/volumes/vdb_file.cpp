@@ -1,5 +1,6 @@
 #include "plugins/volumes/vdb_file.h"
 
+#include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/io/Stream.h>
 
 #include <cmath>
@@ -65,7 +66,13 @@ class PaddedBuffer final : public std::streambuf {
 
 void initializeOpenVdb() {
   static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
+  std::call_once(once, [] {
+    openvdb::initialize();
+    // The delayed-load table a file written by io::File carries ("file_delayed_load") is
+    // read by its own counts, which no walk of vdb_structure.h checks; lancer reads whole
+    // streams (no delayed loading), so it is kept as unknown metadata: its stated bytes.
+    openvdb::io::DelayedLoadMetadata::unregisterType();
+  });
 }
 
 std::string checkGridTransform(const openvdb::FloatGrid& grid) {
@@ -105,41 +112,66 @@ std::vector<openvdb::FloatGrid::Ptr> readVdbGrids(const std::string& bytes, cons
   if (bytes.size() >= sizeof magic) std::memcpy(&magic, bytes.data(), sizeof magic);
   if (magic != kMagic) throw Error(displayName + ": not an OpenVDB file (no 'VDB' magic number)");
   // Before OpenVDB allocates the lengths the file states (vdb_structure.h).
-  std::string structure = vdbStructureProblem(bytes);
-  if (!structure.empty())
-    throw Error(displayName + ": the OpenVDB file is truncated or corrupt: " + structure);
+  const VdbLayout layout = walkVdbStructure(bytes);
+  if (!layout.problem.empty())
+    throw Error(displayName + ": the OpenVDB file is truncated or corrupt: " + layout.problem);
 
-  openvdb::GridPtrVecPtr grids;
-  auto buffer = std::make_unique<PaddedBuffer>(bytes);
-  try {
-    std::istream stream(buffer.get());
-    openvdb::io::Stream reader(stream, /*delayLoad=*/false);
-    grids = reader.getGrids();
-  } catch (const std::exception& e) {
+  // OpenVDB reads the bytes of one file (a whole stream, or one grid cut out of an indexed
+  // file), padded past its end so that a short read is seen as truncation.
+  auto readGrids = [&](const std::string& file) {
+    openvdb::GridPtrVecPtr grids;
+    auto buffer = std::make_unique<PaddedBuffer>(file);
+    try {
+      std::istream stream(buffer.get());
+      openvdb::io::Stream reader(stream, /*delayLoad=*/false);
+      grids = reader.getGrids();
+    } catch (const std::exception& e) {
+      if (buffer->overran()) throw Error(displayName + ": the OpenVDB file is truncated");
+      // OpenVDB's messages carry no file name, and may span lines (Error makes them one).
+      throw Error(displayName + ": cannot read the OpenVDB file (" + e.what() + ")");
+    }
     if (buffer->overran()) throw Error(displayName + ": the OpenVDB file is truncated");
-    // OpenVDB's messages carry no file name, and may span lines (Error makes them one).
-    throw Error(displayName + ": cannot read the OpenVDB file (" + e.what() + ")");
-  }
-  if (buffer->overran()) throw Error(displayName + ": the OpenVDB file is truncated");
-  if (!grids) throw Error(displayName + ": cannot read the OpenVDB file (no grids)");
+    if (!grids) throw Error(displayName + ": cannot read the OpenVDB file (no grids)");
+    return grids;
+  };
+  // Only the float grids asked for are read, each on its own: a stream (no offsets) holds
+  // one grid and is read whole, an indexed file gives its grid's bytes (vdbGridFile).
+  // OpenVDB never reads a grid the walk did not follow to its end.
+  std::string names;
+  for (const VdbLayout::Grid& grid : layout.grids)
+    names += (names.empty() ? "" : ", ") + quotedToken(grid.name);
   std::vector<openvdb::FloatGrid::Ptr> out;
   for (const VdbGridRequest& request : requests) {
-    openvdb::GridBase::Ptr found;
-    std::string names;
-    for (const auto& grid : *grids) {
-      names += (names.empty() ? "" : ", ") + quotedToken(grid->getName());
-      if (!found && grid->getName() == request.name) found = grid;
-    }
-    std::string where = displayName + ": ", name = quotedToken(request.name);
-    if (!found)
+    const std::string where = displayName + ": ", name = quotedToken(request.name);
+    const VdbLayout::Grid* grid = nullptr;
+    for (const VdbLayout::Grid& g : layout.grids)
+      if (!grid && g.name == request.name) grid = &g;
+    if (!grid)
+      throw VdbGridError(where + "no grid " + name +
+                             " (the file has: " + (names.empty() ? "no grids" : names) +
+                             (layout.unknownAfter.empty()
+                                  ? ""
+                                  : "; in this stream without grid offsets, those after " +
+                                        quotedToken(layout.unknownAfter) + " are unknown to lancer") +
+                             ")",
+                         request.key);
+    if (!grid->instanceParent.empty())
+      throw VdbGridError(where + "grid " + name + " is an instance of grid " +
+                             quotedToken(grid->instanceParent) + ", which lancer does not read",
+                         request.key);
+    if (grid->valueType() != "float")
       throw VdbGridError(
-          where + "no grid " + name + " (the file has: " + (names.empty() ? "no grids" : names) + ")",
+          where + "grid " + name + " is of type " + quotedToken(grid->valueType()) + ", expected float",
           request.key);
-    auto floatGrid = openvdb::gridPtrCast<openvdb::FloatGrid>(found);
+    if (!grid->walked)
+      throw VdbGridError(where + "grid " + name + " has the tree type " + quotedToken(grid->type) +
+                             ", which lancer does not read (OpenVDB's standard float tree, 5-4-3)",
+                         request.key);
+    openvdb::GridPtrVecPtr read = readGrids(vdbGridFile(bytes, *grid, layout.indexed));
+    openvdb::FloatGrid::Ptr floatGrid =
+        read->size() == 1 ? openvdb::gridPtrCast<openvdb::FloatGrid>((*read)[0]) : nullptr;
     if (!floatGrid)
-      throw VdbGridError(
-          where + "grid " + name + " is of type " + quotedToken(found->valueType()) + ", expected float",
-          request.key);
+      throw VdbGridError(where + "grid " + name + ": OpenVDB did not read it as a float grid", request.key);
     std::string problem = checkRenderableGrid(*floatGrid);
     if (!problem.empty()) throw VdbGridError(where + "grid " + name + ": " + problem, request.key);
     out.push_back(floatGrid);

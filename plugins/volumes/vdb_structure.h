@@ -16,19 +16,52 @@
 //               that many bytes (a string is a uint32 length and that many bytes);
 //   uint32 grid count, then per grid its descriptor: string name, string type, string
 //               instance parent, and with grid offsets int64 grid, block and end positions;
-//               at the grid position: uint32 compression flags, then the grid's metadata.
-// With grid offsets the next descriptor is at the end position; without them (a stream)
-// the grid's data follows its metadata unindexed, so the walk stops after the first grid.
-// Files of other versions are left to OpenVDB.
+//               at the grid position: uint32 compression flags, then the grid's metadata,
+//               then its transform, topology and buffers (followed for float grids: see
+//               walkFloatGridData in vdb_structure.cpp).
+// With grid offsets the next descriptor is at the end position; without them (a stream,
+// whose descriptors' positions are 0) it follows the grid's data, so the walk goes on only
+// past grids whose data it follows.
+// Files of other versions are refused (OpenVDB would read them unchecked).
+//
+// OpenVDB's io::Stream reads a file front to back and ignores the offsets, so a corrupt
+// grid could make it read its next descriptor from bytes the walk never saw (fuzz_vdb: a
+// name length of 2 GB, filled). The reader therefore hands OpenVDB one grid at a time,
+// cut out where the walk found it (vdbGridFile), and only the float grids a scene asks for.
 #pragma once
+#include <cstddef>
 #include <string>
 #include <vector>
 
 namespace lancer {
 
-// "" when the structure holds together; else what does not ("grid 'density''s metadata:
-// a name of 2147483647 bytes where 110000 remain"). gridNames, if given, gets the names of
-// the grids the walk saw.
+struct VdbLayout {
+  struct Grid {
+    std::string name, type, instanceParent;
+    size_t begin = 0;      // its descriptor
+    size_t offsetsAt = 0;  // its three int64 positions
+    size_t end = 0;        // its end: its end position, or where its walked data ends
+    bool walked = false;   // a float grid whose data the walk followed to its end
+    // What its type holds ("float", "vec3s"; the type name itself if not a tree).
+    std::string valueType() const;
+  };
+  std::string problem;   // "" when the structure holds together
+  bool indexed = false;  // grid offsets
+  std::vector<Grid> grids;
+  // A stream's grid that the walk could not step over (not a float grid): the grids after
+  // it are not listed.
+  std::string unknownAfter;
+};
+
+// The walk. `problem` says what does not hold together ("grid 'density''s metadata: a
+// name of 2147483647 bytes where 110000 remain").
+VdbLayout walkVdbStructure(const std::string& bytes);
+
+// The walk's problem, and the grid names it saw.
 std::string vdbStructureProblem(const std::string& bytes, std::vector<std::string>* gridNames = nullptr);
+
+// A file of one grid: the header, no file metadata, and `grid`'s descriptor and data
+// [begin, end) (in an indexed file, with its positions moved to the new place).
+std::string vdbGridFile(const std::string& bytes, const VdbLayout::Grid& grid, bool indexed);
 
 }  // namespace lancer

@@ -42,6 +42,9 @@ TEST_CASE("VdbStructure.RealFilesPass") {
   names.clear();
   CHECK(vdbStructureProblem(bytesOf(kData + "plume.vdb"), &names) == "");
   CHECK(names == std::vector<std::string>{"density", "temperature"});
+  // The walk followed every float grid's data to the end its descriptor gives.
+  for (const char* file : {"cloud.vdb", "plume.vdb"})
+    for (const VdbLayout::Grid& grid : walkVdbStructure(bytesOf(kData + file)).grids) CHECK(grid.walked);
   const char* assets = std::getenv("LANCER_ASSETS");
   std::string smoke =
       std::string(assets ? assets : LANCER_SOURCE_DIR "/../shared/assets") + "/volumes/smoke1.vdb";
@@ -52,6 +55,7 @@ TEST_CASE("VdbStructure.RealFilesPass") {
   names.clear();
   CHECK(vdbStructureProblem(bytesOf(smoke), &names) == "");
   CHECK(names == std::vector<std::string>{"density"});
+  CHECK(walkVdbStructure(bytesOf(smoke)).grids.at(0).walked);
 }
 
 TEST_CASE("VdbStructure.LengthsPastTheEnd") {

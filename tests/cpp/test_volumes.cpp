@@ -23,6 +23,7 @@
 //     Gaussian fit of the colour-matching functions is off by 0.0044 at 1500 K).
 //   - VdbFile.*: the one-line messages of bad files and grids.
 //   - VolumeGrids.CommittedGridsMatchTheGenerator: scenes/data/*.vdb are the tool's output.
+#include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Interpolation.h>
@@ -43,6 +44,7 @@
 #include "plugins/volumes/grid_medium.h"
 #include "plugins/volumes/majorant_grid.h"
 #include "plugins/volumes/vdb_file.h"
+#include "plugins/volumes/vdb_structure.h"
 
 using namespace lancer;
 
@@ -346,7 +348,20 @@ TEST_CASE("Blackbody.ColoursLieOnThePlanckianLocus") {
 
 namespace {
 
+// The bytes of a file as io::File writes it (with grid offsets, as Houdini, Blender and
+// pyopenvdb write them).
 std::string vdbBytes(const openvdb::GridPtrVec& grids) {
+  std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("lancer_test_" + std::to_string(getpid()) + ".vdb");
+  openvdb::io::File(path.string()).write(grids);
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::filesystem::remove(path);
+  return bytes;
+}
+
+// The bytes of an io::Stream: no grid offsets.
+std::string vdbStreamBytes(const openvdb::GridPtrVec& grids) {
   std::ostringstream out(std::ios_base::binary);
   openvdb::io::Stream(out).write(grids);
   return out.str();
@@ -380,6 +395,32 @@ TEST_CASE("VdbFile.ReadsGridsAndRefusesBadOnes") {
         "t.vdb: no grid 'dens' (the file has: 'density', 'temperature', 'velocity')");
   CHECK(errorOf(bytes, "velocity") == "t.vdb: grid 'velocity' is of type 'vec3s', expected float");
   CHECK(errorOf("not a vdb file", "density") == "t.vdb: not an OpenVDB file (no 'VDB' magic number)");
+  // A stream (io::Stream: no offsets) reads too, as far as the walk can follow it: a grid
+  // it does not walk (not float) hides those after it (vdb_structure.h).
+  std::string stream = vdbStreamBytes({density, temperature, vector});
+  auto fromStream = readVdbGrids(stream, "t.vdb", {{"temperature", "t"}, {"density", "density_grid"}});
+  CHECK(fromStream[1]->tree().getValue(openvdb::Coord(1, 2, 3)) == 0.5f);
+  CHECK(errorOf(stream, "velocity") == "t.vdb: grid 'velocity' is of type 'vec3s', expected float");
+  CHECK(
+      errorOf(vdbStreamBytes({vector, density}), "density") ==
+      "t.vdb: no grid 'density' (the file has: 'velocity'; in this stream without grid offsets, those after "
+      "'velocity' are unknown to lancer)");
+  // OpenVDB reads only the float grids asked for; a grid lancer does not read is not
+  // looked into (the velocity grid's last 8 bytes, its root's tile and child counts, made
+  // 0xff). Control: the same in the temperature grid, which the walk follows, is refused.
+  VdbLayout layout = walkVdbStructure(bytes);
+  REQUIRE(layout.problem.empty());
+  REQUIRE(layout.grids.size() == 3);
+  REQUIRE(layout.grids[2].name == "velocity");
+  auto spoilTail = [&](const VdbLayout::Grid& grid) {
+    std::string spoilt = bytes;
+    std::fill(spoilt.begin() + long(grid.end - 8), spoilt.begin() + long(grid.end), char(0xff));
+    return spoilt;
+  };
+  CHECK(readVdbGrids(spoilTail(layout.grids[2]), "t.vdb", {{"density", "density_grid"}})[0]->tree().getValue(
+            openvdb::Coord(1, 2, 3)) == 0.5f);
+  CHECK(errorOf(spoilTail(layout.grids[1]), "density")
+            .rfind("t.vdb: the OpenVDB file is truncated or corrupt: grid 'temperature'", 0) == 0);
   // OpenVDB reads on past a truncated file's end; lancer's stream hands it zeros there and
   // says so, wherever the cut (the same message every run, valgrind-clean). A cut that the
   // structure walk sees (vdb_structure.h: the header, a length past the end) says where.

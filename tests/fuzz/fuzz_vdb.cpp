@@ -7,8 +7,13 @@
 // fuzz-seeds: scenes/data/*.vdb tests/broken_scenes/volumes/*.vdb
 // fuzz-libraries: lancer_volumes
 // fuzz-options: -max_len=1048576
+#include <sys/mman.h>
+
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <mutex>
+#include <new>
 #include <string>
 
 #include "core/media/tracking.h"
@@ -17,6 +22,79 @@
 #include "plugins/volumes/grid_medium.h"
 #include "plugins/volumes/vdb_file.h"
 #include "tests/fuzz/fuzz_support.h"
+
+// OpenVDB's block readers (bloscFromStream, unzipFromStream) allocate a compressed block's
+// stated size with new[] before reading it. In the renderer, glibc serves such a block
+// from mmap, where an untouched reservation costs no memory: the read stops at the file's
+// end and the reader reports one line; a size that cannot be mapped throws
+// std::bad_alloc, also one line. Under ASan the reservation itself is reported (beyond
+// ASan's largest allocation, or libFuzzer's malloc limit), although nothing is touched.
+// This target therefore serves array allocations above glibc's largest mmap threshold
+// (32 MiB) from mmap as glibc does, outside ASan's allocator; what an input makes the
+// reader touch still counts against -rss_limit_mb, and smaller arrays keep ASan's checks.
+namespace {
+constexpr size_t kMapAbove = size_t(32) << 20;
+// The mapped blocks alive (OpenVDB frees a block right after reading it, and a throwing
+// read frees it on the way out): the pointer and length of each, so that delete[] knows
+// them. Other arrays come from malloc unchanged, so LeakSanitizer still sees their starts.
+struct MappedBlock {
+  void* p;
+  size_t bytes;
+};
+std::mutex mappedMutex;
+MappedBlock mapped[64];
+
+bool unmapIfMapped(void* p) {
+  std::lock_guard<std::mutex> lock(mappedMutex);
+  for (MappedBlock& block : mapped)
+    if (block.p == p) {
+      munmap(p, block.bytes);
+      block = {nullptr, 0};
+      return true;
+    }
+  return false;
+}
+}  // namespace
+
+void* operator new[](size_t n) {
+  if (n > kMapAbove) {
+    void* p = mmap(nullptr, n, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    std::lock_guard<std::mutex> lock(mappedMutex);
+    for (MappedBlock& block : mapped)
+      if (!block.p) {
+        block = {p, n};
+        return p;
+      }
+    munmap(p, n);
+    throw std::bad_alloc();  // 64 huge arrays at once: not a reader's temporary block
+  }
+  void* p = std::malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+
+// Every array form that pairs with the delete[] below (libstdc++ allocates with the
+// nothrow one).
+void* operator new[](size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return operator new[](n);
+  } catch (const std::bad_alloc&) {
+    return nullptr;
+  }
+}
+
+void operator delete[](void* p) noexcept {
+  if (p && !unmapIfMapped(p)) std::free(p);
+}
+
+void operator delete[](void* p, size_t) noexcept {
+  operator delete[](p);
+}
+
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
+  operator delete[](p);
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
