@@ -87,7 +87,13 @@ SANITIZER_CMAKE := cmake -S . -B $(SANITIZER_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=
 # new_delete_type_mismatch=0: OpenImageIO 2.4's TextureSystem::destroy frees its 184-byte
 # implementation through a sized delete of 1 byte, which ASan reports at the exit of every
 # process that made a TextureSystem (docs/hardening.md, "Suppressions").
-SANITIZER_ENV := CCACHE_NOHASHDIR=1 ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:new_delete_type_mismatch=0 \
+# intercept_tls_get_addr=0: up to LLVM 16, the runtime's __tls_get_addr interceptor takes a
+# dynamic TLS block (the plugins' thread_locals, dlopen'ed) whose address happens to end in
+# the size of glibc 2.19's TLS header for such a header, and reads the two words before it
+# as a range: LeakSanitizer's tracer then crashes at exit ("Tracer caught signal 11") in a
+# test that passed, a different test from run to run.
+SANITIZER_ENV := CCACHE_NOHASHDIR=1 \
+  ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:new_delete_type_mismatch=0:intercept_tls_get_addr=0 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp
 
 $(SANITIZER_BUILD)/CMakeCache.txt: | fuzz-deps

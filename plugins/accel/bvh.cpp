@@ -115,40 +115,45 @@ struct alignas(64) Node {
 // triangle whose vertices moved by up to delta = 4 gamma(4) M in the kx and ky axes, and it may report a hit
 // just outside the exact triangle, and outside the exact bounding volume of its node: a ray aimed at a vertex
 // where two nodes meet found no triangle in either (a miss seen in Accel.WatertightAtEdgesAndVertices). Every
-// slab plane is therefore moved outward by |n|_1 delta, folded into the origin: n.o is computed in double,
-// moved by that and rounded away from the slab (for a diagonal, this also covers rounding n.o to float), so
-// the node test costs what it did. The relative error of the t themselves is kGrow's.
+// slab plane is therefore moved outward by |n|_1 delta, folded into the origin: n.o moved
+// by that and by enough to cover its own rounding to float, so the node test costs what
+// it did. The relative error of the t themselves is kGrow's.
 template <int K>
 struct RaySlabs {
   float oNear[K], oFar[K], inv[K];
   int nearIdx[K], farIdx[K];
   RaySlabs(const RayData& r, const Box& scene) {
-    double m = 0;
+    // M in float: each |corner - o| rounds by half an ulp at most, which 1 + 2^-20 covers.
+    float m = 0;
     if (!scene.empty())
       for (int a = 0; a < 3; ++a)
-        m = std::max({m, std::abs(double(scene.lo[a]) - r.o[a]), std::abs(double(scene.hi[a]) - r.o[a])});
-    const double delta = 4 * double(gamma(4)) * m;
+        m = std::max(m, std::max(std::abs(scene.lo[a] - r.o[a]), std::abs(scene.hi[a] - r.o[a])));
+    const float delta = 4 * gamma(4) * (1 + 0x1p-20f) * m;
     for (int k = 0; k < K; ++k) {
-      double no, norm1;
       bool negative;
+      float up, down;
+      // inv > 0: the entry (D1 - o) inv is smaller, the exit (D2 - o) inv larger, for a
+      // larger origin at D1 and a smaller one at D2; inv < 0 the other way round. The
+      // shifted origin rounds once, by half an ulp of the sum at most: the shift is
+      // enlarged by 2^-22 of the origin and of itself, so the rounded value lies beyond
+      // the exact one, without a rounding mode or a branch.
       if (k < 3) {
-        no = r.o[k];
-        norm1 = 1;
         inv[k] = r.inv[k];  // +-inf for a zero component
         negative = r.sign[k];
+        const float shift = (delta + std::abs(r.o[k]) * 0x1p-22f) * (1 + 0x1p-22f);
+        up = r.o[k] + shift;
+        down = r.o[k] - shift;
       } else {
         const double* n = kDiagonals[k - 3];
-        no = n[0] * r.o.x + n[1] * r.o.y + n[2] * r.o.z;  // a sum of three floats: ~exact
+        double no = n[0] * r.o.x + n[1] * r.o.y + n[2] * r.o.z;  // a sum of three floats: ~exact
         double nd = n[0] * r.d.x + n[1] * r.d.y + n[2] * r.d.z;
-        norm1 = 3;
         inv[k] = float(1.0 / nd);  // +inf for nd == 0
         negative = std::signbit(inv[k]);
+        // Rounding n.o to float is the shifted origin's one rounding.
+        const double shift = (3 * double(delta) + std::abs(no) * 0x1p-22) * (1 + 0x1p-22);
+        up = float(no + shift);
+        down = float(no - shift);
       }
-      // The double sum's own rounding (2 ulps of double) joins the shift.
-      const double shift = norm1 * delta + std::abs(no) * 0x1p-51;
-      // inv > 0: the entry (D1 - o) inv is smaller, the exit (D2 - o) inv larger, for a
-      // larger origin at D1 and a smaller one at D2; inv < 0 the other way round.
-      const float up = roundUp(no + shift), down = roundDown(no - shift);
       oNear[k] = negative ? down : up;
       oFar[k] = negative ? up : down;
       nearIdx[k] = 2 * k + (negative ? 1 : 0);
