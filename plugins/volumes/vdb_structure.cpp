@@ -127,16 +127,13 @@ bool walkMetadata(Walk& w, const std::string& whose, int* halfFloat = nullptr) {
 //   fuzz_vdb found the overflow).
 constexpr uint32_t kCompressZip = 0x1, kCompressActiveMask = 0x2, kCompressBlosc = 0x4;
 
-struct MaskWords {
-  uint64_t on = 0;  // bits set
-};
-
-bool walkMask(Walk& w, size_t bytes, const std::string& what, MaskWords* mask = nullptr) {
+// A node mask of `bytes` bytes; setBits, if given, gets the count of its bits set.
+bool walkMask(Walk& w, size_t bytes, const std::string& what, uint64_t* setBits = nullptr) {
   size_t start = w.position();
   if (!w.skip(bytes, what)) return false;
-  if (mask) {
-    mask->on = 0;
-    for (size_t i = 0; i < bytes; ++i) mask->on += uint64_t(__builtin_popcount(uint8_t(w.byteAt(start + i))));
+  if (setBits) {
+    *setBits = 0;
+    for (size_t i = 0; i < bytes; ++i) *setBits += uint64_t(__builtin_popcount(uint8_t(w.byteAt(start + i))));
   }
   return true;
 }
@@ -153,7 +150,7 @@ bool walkBlock(Walk& w, uint64_t bytes, uint32_t compression, const std::string&
   return w.skip(bytes, what);
 }
 
-bool walkValues(Walk& w, uint64_t count, const MaskWords& valueMask, size_t maskBytes, uint32_t compression,
+bool walkValues(Walk& w, uint64_t count, uint64_t activeValues, size_t maskBytes, uint32_t compression,
                 bool half, const std::string& what) {
   int8_t metadata = 6;
   if (!w.read(metadata, what + ": its mask metadata")) return false;
@@ -161,22 +158,23 @@ bool walkValues(Walk& w, uint64_t count, const MaskWords& valueMask, size_t mask
     if (!w.skip(metadata == 5 ? 8 : 4, what + ": its inactive values")) return false;
   if (metadata == 3 || metadata == 4 || metadata == 5)
     if (!walkMask(w, maskBytes, what + ": its selection mask")) return false;
-  if ((compression & kCompressActiveMask) && metadata != 6) count = valueMask.on;
+  if ((compression & kCompressActiveMask) && metadata != 6) count = activeValues;
   if (half && count == 0) return true;
   return walkBlock(w, count * (half ? 2 : 4), compression, what);
 }
 
-// An internal node of 2^(3 log2Dim) entries whose children have childLog2Dim (0: leaves).
+// An internal node of 2^(3 log2Dim) entries (5: the root's children, 4: the leaves' parents);
+// leaves counts the leaves below it.
 bool walkInternal(Walk& w, int log2Dim, uint32_t compression, bool half, uint64_t& leaves,
                   const std::string& what) {
   const uint64_t entries = uint64_t(1) << (3 * log2Dim);
   const size_t maskBytes = size_t(entries / 8);
-  MaskWords children, values;
+  uint64_t children = 0, values = 0;
   if (!walkMask(w, maskBytes, what + ": its child mask", &children) ||
       !walkMask(w, maskBytes, what + ": its value mask", &values) ||
       !walkValues(w, entries, values, maskBytes, compression, half, what))
     return false;
-  for (uint64_t c = 0; c < children.on; ++c) {
+  for (uint64_t c = 0; c < children; ++c) {
     if (log2Dim == 4) {  // its children are leaves: their value masks
       if (!walkMask(w, 64, what + ": a leaf's value mask")) return false;
       ++leaves;
@@ -224,7 +222,7 @@ bool walkFloatGridData(Walk& w, uint32_t compression, bool half, size_t blockPos
     return w.fail(whose + ": its topology ends at byte " + std::to_string(w.position()) +
                   ", its descriptor says " + std::to_string(blockPos));
   for (uint64_t l = 0; l < leaves; ++l) {
-    MaskWords values;
+    uint64_t values = 0;
     if (!walkMask(w, 64, whose + ": a leaf's value mask", &values) ||
         !walkValues(w, 512, values, 64, compression, half, whose + ": a leaf's values"))
       return false;
@@ -293,7 +291,6 @@ VdbLayout walkVdbStructure(const std::string& bytes) {
       return problem(w.problem());
     if (hasOffsets && w.position() > grid.end)
       return problem(whose + ": its metadata runs past its end at byte " + std::to_string(grid.end));
-    const size_t dataBegin = w.position();
     // The float grids, the only ones lancer reads, are walked to their end; OpenVDB is
     // never given the data of any other (vdb_file.cpp).
     const bool halfType = grid.type == "Tree_float_5_4_3_HalfFloat";
@@ -317,7 +314,6 @@ VdbLayout walkVdbStructure(const std::string& bytes) {
       break;
     }
     if (hasOffsets && !w.seek(endPos, whose + ": its end")) return problem(w.problem());
-    (void)dataBegin;
   }
   return layout;
 }
