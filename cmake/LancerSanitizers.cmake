@@ -37,8 +37,16 @@ if(LANCER_SANITIZE)
     # gcc's "undefined" group but is undefined behaviour all the same.
     add_compile_options(-fno-sanitize-recover=undefined)
     # Third-party header code that UBSan may not instrument, each entry with its reason.
+    # The path is relative to the build folder (where Ninja runs the compiler), so that the
+    # command line is the same in every clone and ccache hits another clone's objects; its
+    # content's hash joins the command line, so that an edited list compiles again.
     if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-      add_compile_options(-fsanitize-ignorelist=${CMAKE_SOURCE_DIR}/tests/sanitizers/ubsan_ignorelist.txt)
+      set(ignorelist ${CMAKE_SOURCE_DIR}/tests/sanitizers/ubsan_ignorelist.txt)
+      file(RELATIVE_PATH ignorelist_relative ${CMAKE_BINARY_DIR} ${ignorelist})
+      file(MD5 ${ignorelist} ignorelist_md5)
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ignorelist})
+      add_compile_options(-fsanitize-ignorelist=${ignorelist_relative})
+      add_compile_definitions(LANCER_UBSAN_IGNORELIST_MD5=${ignorelist_md5})
     endif()
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       add_compile_options(-fsanitize=float-cast-overflow -fno-sanitize-recover=float-cast-overflow)
