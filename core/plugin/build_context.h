@@ -47,24 +47,13 @@ class BuildContext {
   // Every file resolved is recorded (cache keys of passes name the files a scene read).
   std::filesystem::path resolveFile(const Params& params, const std::string& key) const;
   const std::vector<std::filesystem::path>& resolvedFiles() const { return resolvedFiles_; }
-  // read(path) on the file params[key] names, resolved as above. An error inside the file
-  // ("meshes/x.obj:3: ...") gets the scene's file and the key's JSON path in front, so
-  // that a scene naming several files says which object's file is wrong.
-  template <typename Read>
-  auto readFile(const Params& params, const std::string& key, Read&& read) const {
-    std::filesystem::path path = resolveFile(params, key);
-    try {
-      return read(path);
-    } catch (const Error& e) {
-      params.fail(key, e.what());
-    }
-  }
-
   // An asset read from the file params[key] names, through the process's AssetCache
   // (core/plugin/asset_cache.h): a file that an earlier scene of this process read, unchanged,
   // is not read again. `kind` names what is read ("mesh"), `variant` what else the reader
   // took (grid names); bytes(value) is its size in memory. read(path) returns the value;
-  // its Error is reported as readFile() does, a KeyedError at its own key.
+  // an Error inside the file ("meshes/x.obj:3: ...") gets the scene's file and the key's
+  // JSON path in front (a KeyedError: its own key's), so that a scene naming several files
+  // says which object's file is wrong.
   template <typename T, typename Read, typename Bytes>
   std::shared_ptr<const T> readAsset(const Params& params, const std::string& key, const std::string& kind,
                                      const std::string& variant, Read&& read, Bytes&& bytes) {

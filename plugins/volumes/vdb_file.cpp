@@ -116,8 +116,8 @@ std::vector<openvdb::FloatGrid::Ptr> readVdbGrids(const std::string& bytes, cons
   if (!layout.problem.empty())
     throw Error(displayName + ": the OpenVDB file is truncated or corrupt: " + layout.problem);
 
-  // OpenVDB reads the bytes of one file (a whole stream, or one grid cut out of an indexed
-  // file), padded past its end so that a short read is seen as truncation.
+  // OpenVDB reads the bytes of a one-grid file, padded past its end so that a short read is
+  // seen as truncation.
   auto readGrids = [&](const std::string& file) {
     openvdb::GridPtrVecPtr grids;
     auto buffer = std::make_unique<PaddedBuffer>(file);
@@ -134,9 +134,8 @@ std::vector<openvdb::FloatGrid::Ptr> readVdbGrids(const std::string& bytes, cons
     if (!grids) throw Error(displayName + ": cannot read the OpenVDB file (no grids)");
     return grids;
   };
-  // Only the float grids asked for are read, each on its own: a stream (no offsets) holds
-  // one grid and is read whole, an indexed file gives its grid's bytes (vdbGridFile).
-  // OpenVDB never reads a grid the walk did not follow to its end.
+  // Only the float grids asked for are read, each on its own, cut out of the file where the
+  // walk found it (vdbGridFile): OpenVDB never reads a grid the walk did not follow to its end.
   std::string names;
   for (const VdbLayout::Grid& grid : layout.grids)
     names += (names.empty() ? "" : ", ") + quotedToken(grid.name);

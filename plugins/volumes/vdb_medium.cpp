@@ -53,26 +53,28 @@ std::unique_ptr<Medium> makeVdbMedium(const Params& params, BuildContext& contex
   for (const VdbGridRequest& r : requests) variant += std::to_string(r.name.size()) + ':' + r.name + ';';
   // Grids are shared read-only (ConstPtr): a later scene naming the same grids of the same
   // unchanged file reuses them (core/plugin/asset_cache.h).
-  using Grids = std::vector<openvdb::FloatGrid::ConstPtr>;
-  std::shared_ptr<const Grids> grids = context.readAsset<Grids>(
+  // Their memory is measured once, when read (memUsage walks every tree).
+  struct Grids {
+    std::vector<openvdb::FloatGrid::ConstPtr> grids;
+    uint64_t bytes = 0;
+  };
+  std::shared_ptr<const Grids> read = context.readAsset<Grids>(
       params, "file", "vdb grids", variant,
       [&](const std::filesystem::path& p) {
-        std::vector<openvdb::FloatGrid::Ptr> read =
-            readVdbGrids(readFileBytes(p.string(), display), display, requests);
-        return Grids(read.begin(), read.end());
+        Grids out;
+        for (auto& grid : readVdbGrids(readFileBytes(p.string(), display), display, requests)) {
+          out.bytes += grid->memUsage();
+          out.grids.push_back(grid);
+        }
+        return out;
       },
-      [](const Grids& g) {
-        uint64_t bytes = 0;
-        for (const auto& grid : g) bytes += grid->memUsage();
-        return bytes;
-      });
-  uint64_t gridBytes = 0;
-  for (const auto& g : *grids) gridBytes += g->memUsage();
-  if (gridBytes > estimate) context.reserveMemory(params, "file", gridBytes - estimate, "OpenVDB grids");
+      [](const Grids& g) { return g.bytes; });
+  const auto& grids = read->grids;
+  if (read->bytes > estimate) context.reserveMemory(params, "file", read->bytes - estimate, "OpenVDB grids");
   VolumeGrids volume;
-  volume.density = (*grids)[0];
-  if (temperatureIndex >= 0) volume.temperature = (*grids)[temperatureIndex];
-  if (emissionIndex >= 0) volume.emission = (*grids)[emissionIndex];
+  volume.density = grids[0];
+  if (temperatureIndex >= 0) volume.temperature = grids[temperatureIndex];
+  if (emissionIndex >= 0) volume.emission = grids[emissionIndex];
   volume.source = "'" + display + "' grid '" + requests[0].name + "'";
   params.ignore("type");
   return makeGridMedium(std::move(volume), std::move(options), params, context);

@@ -1,5 +1,7 @@
 #include "plugins/volumes/vdb_structure.h"
 
+#include <openvdb/io/Compression.h>
+
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -19,7 +21,7 @@ class Walk {
   const std::string& problem() const { return problem_; }
   size_t position() const { return pos_; }
   size_t remaining() const { return b_.size() - pos_; }
-  char byteAt(size_t i) const { return b_[i]; }
+  const char* data() const { return b_.data(); }
 
   template <typename T>
   bool read(T& value, const std::string& what) {
@@ -118,14 +120,15 @@ bool walkMetadata(Walk& w, const std::string& whose, int* halfFloat = nullptr) {
 //               an internal node: child mask, value mask, its values compressed (below),
 //               then its children in mask order; a leaf: its value mask;
 //   buffers:    per leaf: its value mask and its 512 values compressed.
-// Compressed values: int8 mask metadata; for 2, 4, 5 one inactive value (5: two), full
-//   size; for 3, 4, 5 a selection mask; then, when the grid's flags have the active-mask
-//   bit and the metadata is not 6, only the active values. Each value is a float, or a
+// Compressed values: int8 mask metadata (io::Compression.h's values); one or two inactive
+//   values, full size, and a selection mask, as it says; then, when the grid's flags have
+//   the active-mask bit and the metadata is not NO_MASK_AND_ALL_VALS, only the active
+//   values. Each value is a float, or a
 //   half when the grid is saved as half (none then when there are none). With blosc or zip
 //   the bytes are a block: int64 n, then n compressed bytes, or -n raw bytes when n <= 0,
 //   which must be the whole (OpenVDB reads -n bytes into the buffer before it compares:
 //   fuzz_vdb found the overflow).
-constexpr uint32_t kCompressZip = 0x1, kCompressActiveMask = 0x2, kCompressBlosc = 0x4;
+using namespace openvdb::io;  // its compression flags and mask metadata values
 
 // A node mask of `bytes` bytes; setBits, if given, gets the count of its bits set.
 bool walkMask(Walk& w, size_t bytes, const std::string& what, uint64_t* setBits = nullptr) {
@@ -133,13 +136,17 @@ bool walkMask(Walk& w, size_t bytes, const std::string& what, uint64_t* setBits 
   if (!w.skip(bytes, what)) return false;
   if (setBits) {
     *setBits = 0;
-    for (size_t i = 0; i < bytes; ++i) *setBits += uint64_t(__builtin_popcount(uint8_t(w.byteAt(start + i))));
+    for (size_t i = 0; i < bytes; i += 8) {  // masks are whole 64-bit words
+      uint64_t word;
+      std::memcpy(&word, w.data() + start + i, 8);
+      *setBits += uint64_t(__builtin_popcountll(word));
+    }
   }
   return true;
 }
 
 bool walkBlock(Walk& w, uint64_t bytes, uint32_t compression, const std::string& what) {
-  if (!(compression & (kCompressBlosc | kCompressZip))) return w.skip(bytes, what);
+  if (!(compression & (COMPRESS_BLOSC | COMPRESS_ZIP))) return w.skip(bytes, what);
   int64_t n = 0;
   if (!w.read(n, what + ": its block size")) return false;
   if (n > 0) return w.skip(uint64_t(n), what + ": a compressed block");
@@ -152,13 +159,15 @@ bool walkBlock(Walk& w, uint64_t bytes, uint32_t compression, const std::string&
 
 bool walkValues(Walk& w, uint64_t count, uint64_t activeValues, size_t maskBytes, uint32_t compression,
                 bool half, const std::string& what) {
-  int8_t metadata = 6;
+  int8_t metadata = NO_MASK_AND_ALL_VALS;
   if (!w.read(metadata, what + ": its mask metadata")) return false;
-  if (metadata == 2 || metadata == 4 || metadata == 5)
-    if (!w.skip(metadata == 5 ? 8 : 4, what + ": its inactive values")) return false;
-  if (metadata == 3 || metadata == 4 || metadata == 5)
+  const bool oneInactive = metadata == NO_MASK_AND_ONE_INACTIVE_VAL || metadata == MASK_AND_ONE_INACTIVE_VAL;
+  if (oneInactive || metadata == MASK_AND_TWO_INACTIVE_VALS)
+    if (!w.skip(oneInactive ? 4 : 8, what + ": its inactive values")) return false;
+  if (metadata == MASK_AND_NO_INACTIVE_VALS || metadata == MASK_AND_ONE_INACTIVE_VAL ||
+      metadata == MASK_AND_TWO_INACTIVE_VALS)
     if (!walkMask(w, maskBytes, what + ": its selection mask")) return false;
-  if ((compression & kCompressActiveMask) && metadata != 6) count = activeValues;
+  if ((compression & COMPRESS_ACTIVE_MASK) && metadata != NO_MASK_AND_ALL_VALS) count = activeValues;
   if (half && count == 0) return true;
   return walkBlock(w, count * (half ? 2 : 4), compression, what);
 }

@@ -149,12 +149,15 @@ def _read_manifest(out):
     return {"version": 1, "outputs": {}}
 
 
-def _write_json_atomic(path, data):
+def _write_text_atomic(path, text):
     tmp = f"{os.path.dirname(path) or '.'}/.{os.path.basename(path)}.tmp-{os.getpid()}"
     with open(tmp, "w") as f:
-        json.dump(data, f, indent=1)
-        f.write("\n")
+        f.write(text)
     os.replace(tmp, path)
+
+
+def _write_json_atomic(path, data):
+    _write_text_atomic(path, json.dumps(data, indent=1) + "\n")
 
 
 def _finished(out, manifest, output, key):
@@ -437,14 +440,9 @@ def _remove_stale_temporaries(out, stem):
     """Every task is over: a temporary of this batch's outputs left in out (".NAME.tmp-PID-N",
     the write of a worker killed mid-file) belongs to no live writer and is removed. Other
     files in out (another program's temporaries) are left alone."""
-    import glob
-    for pattern in (f".{glob.escape(stem)}.*.tmp-*", f"{TILES_DIR}/.{glob.escape(stem)}.*.tmp-*",
+    for pattern in (f".{_glob_literal(stem)}.*.tmp-*", f"{TILES_DIR}/.{_glob_literal(stem)}.*.tmp-*",
                     f".{MANIFEST}.tmp-*", ".batch_report.*.tmp-*"):
-        for path in glob.glob(os.path.join(glob.escape(out), pattern)):
-            try:
-                os.remove(path)
-            except OSError:
-                pass
+        _remove_files(out, pattern)
 
 
 def _worker_count(client):
@@ -469,10 +467,7 @@ def _write_reports(out, report):
         status = r["status"] + (f": {r['error']}" if r.get("error") else "")
         lines.append(f"| {r['frame']} | {r['output']} | {status} | {seconds} | {render_s} | {r.get('rays', '')} | "
                      f"{', '.join(r.get('effects', []))} |")
-    tmp = os.path.join(out, f".batch_report.md.tmp-{os.getpid()}")
-    with open(tmp, "w") as f:
-        f.write("\n".join(lines) + "\n")
-    os.replace(tmp, os.path.join(out, "batch_report.md"))
+    _write_text_atomic(os.path.join(out, "batch_report.md"), "\n".join(lines) + "\n")
 
 
 # ------------------------------------------------------------------------ command line
